@@ -1,0 +1,128 @@
+#include "servotune/sdk/plugin_loader.h"
+
+#include <dlfcn.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+
+namespace servotune::plugin {
+
+StatusOr<std::shared_ptr<LoadedPlugin>> LoadedPlugin::Open(const std::string& path) {
+  // RTLD_LOCAL: two plugins may carry symbols of the same name; each keeps its own.
+  void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+  if (handle == nullptr) {
+    const char* err = dlerror();
+    return Status(StatusCode::kInvalidArgument, err ? err : "dlopen failed", "plugin_dir");
+  }
+  auto entry =
+      reinterpret_cast<servotune_plugin_entry_fn>(dlsym(handle, SERVOTUNE_PLUGIN_ENTRY_POINT));
+  if (entry == nullptr) {
+    dlclose(handle);
+    return Status(StatusCode::kInvalidArgument,
+                  "no entry point " SERVOTUNE_PLUGIN_ENTRY_POINT "() in " + path, "plugin_dir");
+  }
+  const servotune_plugin_descriptor* d = entry();
+  if (d == nullptr || d->name == nullptr || d->run == nullptr || d->release_output == nullptr ||
+      d->request_type == nullptr || d->result_type == nullptr || d->version == nullptr) {
+    dlclose(handle);
+    return Status(StatusCode::kInvalidArgument, "incomplete plugin descriptor in " + path,
+                  "plugin_dir");
+  }
+  if (d->api_version != SERVOTUNE_PLUGIN_API_VERSION) {
+    std::string msg = "plugin '" + std::string(d->name) + "' in " + path +
+                      " was built for plugin API version " + std::to_string(d->api_version) +
+                      ", this host speaks " + std::to_string(SERVOTUNE_PLUGIN_API_VERSION);
+    dlclose(handle);
+    return Status(StatusCode::kInvalidArgument, msg, "plugin_dir");
+  }
+  return std::shared_ptr<LoadedPlugin>(new LoadedPlugin(handle, d, path));
+}
+
+LoadedPlugin::~LoadedPlugin() {
+  if (handle_ != nullptr) dlclose(handle_);
+}
+
+namespace {
+struct Callbacks {
+  const ProgressFn* progress;
+  const CancelledFn* cancelled;
+  static void Report(void* ctx, double p, int64_t it, double obj, const char* msg) {
+    auto* self = static_cast<Callbacks*>(ctx);
+    if (*self->progress) (*self->progress)(p, it, obj, msg ? msg : "");
+  }
+  static int IsCancelled(void* ctx) {
+    auto* self = static_cast<Callbacks*>(ctx);
+    return (*self->cancelled && (*self->cancelled)()) ? 1 : 0;
+  }
+};
+}  // namespace
+
+RunOutcome LoadedPlugin::Run(std::string_view request, const ProgressFn& progress,
+                             const CancelledFn& cancelled) const {
+  Callbacks cb{&progress, &cancelled};
+  servotune_progress_sink sink{&cb, &Callbacks::Report};
+  servotune_cancel_token token{&cb, &Callbacks::IsCancelled};
+  servotune_run_output out{};
+  descriptor_->run(reinterpret_cast<const uint8_t*>(request.data()), request.size(), &sink, &token,
+                   &out);
+  RunOutcome outcome;
+  if (out.code == 0) {
+    if (out.result != nullptr) {
+      outcome.result.assign(reinterpret_cast<const char*>(out.result), out.result_size);
+    }
+  } else {
+    outcome.status = Status(static_cast<StatusCode>(out.code), out.message ? out.message : "",
+                            out.field ? out.field : "");
+  }
+  descriptor_->release_output(&out);
+  return outcome;
+}
+
+const LoadedPlugin* PluginSet::Find(const std::string& name) const {
+  auto it = plugins.find(name);
+  return it == plugins.end() ? nullptr : it->second.get();
+}
+
+PluginSet LoadPluginDirectory(const std::string& directory) {
+  PluginSet set;
+  std::error_code ec;
+  std::vector<std::string> paths;
+  for (const auto& e : std::filesystem::directory_iterator(directory, ec)) {
+    const std::string file = e.path().filename().string();
+    if (file.rfind("servotune_", 0) == 0 && e.path().extension() == ".so") {
+      paths.push_back(e.path().string());
+    }
+  }
+  if (ec) {
+    set.refused.emplace_back(directory,
+                             Status(StatusCode::kInvalidArgument,
+                                    "cannot read plugin directory: " + ec.message(), "plugin_dir"));
+    return set;
+  }
+  std::sort(paths.begin(), paths.end());
+  for (const auto& path : paths) {
+    auto plugin = LoadedPlugin::Open(path);
+    if (!plugin.ok()) {
+      set.refused.emplace_back(path, plugin.status());
+      continue;
+    }
+    const std::string name = (*plugin)->name();
+    if (set.plugins.count(name)) {
+      set.refused.emplace_back(path, Status(StatusCode::kInvalidArgument,
+                                            "duplicate plugin name '" + name + "'", "plugin_dir"));
+      continue;
+    }
+    set.plugins.emplace(name, std::move(*plugin));
+  }
+  return set;
+}
+
+std::string DefaultPluginDirectory() {
+  if (const char* env = std::getenv("SERVOTUNE_PLUGIN_DIR"); env != nullptr && *env != '\0') {
+    return env;
+  }
+  return SERVOTUNE_DEFAULT_PLUGIN_DIR;
+}
+
+}  // namespace servotune::plugin

@@ -1,0 +1,4 @@
+# servotuned (DESIGN.md §5-6). Built once its sources exist.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  add_subdirectory(src)
+endif()

@@ -1,0 +1,23 @@
+# Every tests/unit/*_test.cc (and tests/<plugin>/*_test.cc) is one GoogleTest executable.
+function(servotune_test src)
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_compile_options(${name} PRIVATE ${SERVOTUNE_WARNINGS})
+  target_link_libraries(${name} PRIVATE servotune_sdk GTest::gtest GTest::gtest_main ${ARGN})
+  target_compile_definitions(${name} PRIVATE
+    SERVOTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    SERVOTUNE_BINARY_DIR="${PROJECT_BINARY_DIR}"
+    SERVOTUNE_PLUGIN_DIR="${SERVOTUNE_PLUGIN_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+file(GLOB unit_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_test.cc)
+foreach(t ${unit_tests})
+  servotune_test(${t})
+endforeach()
+
+foreach(dir integration fault bench)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
