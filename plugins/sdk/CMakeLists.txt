@@ -1,7 +1,7 @@
 # libservotune_sdk: everything two plugins share (DESIGN.md §1). One source folder per module.
 file(GLOB_RECURSE SDK_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
 add_library(servotune_sdk STATIC ${SDK_SOURCES})
-target_include_directories(servotune_sdk PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(servotune_sdk PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_options(servotune_sdk PRIVATE ${SERVOTUNE_WARNINGS})
 target_link_libraries(servotune_sdk PUBLIC servotune_proto Eigen3::Eigen servotune_cholmod Threads::Threads ${CMAKE_DL_LIBS})
 if(SERVOTUNE_WITH_IPOPT)
