@@ -1,0 +1,71 @@
+// Plugin work runs in supervised worker processes (DESIGN.md §6): the server process never runs plugin
+// code, so a plugin that crashes (SIGSEGV, abort), hangs or leaks fails its request and nothing else.
+// Each worker is a long-lived `servotune-worker` process that dlopens the plugin directory and runs one
+// request at a time, talking to the server over pipes (framed messages: request, progress, result,
+// cancel). A worker that dies is replaced.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "servotune/sdk/status.h"
+
+namespace servotune::server {
+
+struct PluginInfo {
+  std::string name;
+  std::string version;
+  std::string request_type;
+  std::string result_type;
+};
+
+struct WorkerPoolOptions {
+  std::string worker_executable;    // path of servotune-worker
+  std::string plugin_dir;
+  int workers = 2;
+  // After a cancel (or a deadline) the plugin gets this long to return CANCELLED before its worker is
+  // killed and replaced.
+  std::chrono::milliseconds cancel_grace{500};
+};
+
+struct WorkOutcome {
+  Status status;       // ok; the plugin's error; INTERNAL "plugin 'x' crashed: SIGSEGV (signal 11)";
+                       // DEADLINE_EXCEEDED; CANCELLED
+  std::string result;  // result bytes when ok
+};
+
+using WorkProgressFn =
+    std::function<void(double progress, int64_t iteration, double objective, std::string_view msg)>;
+using WorkCancelledFn = std::function<bool()>;
+
+class WorkerPool {
+ public:
+  // Starts the workers; fails if the worker cannot start. Plugins the worker refused (wrong API
+  // version, no entry point) are listed in refused() with the reason, for the server's log.
+  static StatusOr<std::unique_ptr<WorkerPool>> Start(const WorkerPoolOptions& options);
+  ~WorkerPool();  // stops the workers
+
+  const std::vector<PluginInfo>& plugins() const;
+  const std::vector<std::pair<std::string, std::string>>& refused() const;  // (path, reason)
+  const PluginInfo* Find(const std::string& plugin) const;
+
+  // Runs one request on a free worker, blocking the calling thread until it ends (thread-safe; at most
+  // `workers` run at once, further callers wait). timeout 0 = none.
+  WorkOutcome Run(const std::string& plugin, std::string_view request,
+                  std::chrono::milliseconds timeout, const WorkProgressFn& progress,
+                  const WorkCancelledFn& cancelled);
+
+  int busy() const;
+
+ private:
+  WorkerPool() = default;
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace servotune::server
