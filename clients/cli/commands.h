@@ -1,0 +1,28 @@
+// The CLI's commands. Each is `int Run<Name>(int argc, char** argv)` with argv[1] the command name,
+// returning the process exit code (command_line.h: ExitCode). main.cc lists them.
+#pragma once
+
+namespace servotune::cli {
+
+int RunAnalyze(int argc, char** argv);  // analyze_command.cc
+int RunDesign(int argc, char** argv);   // design_command.cc: --local here, --server via remote
+int RunPlugins(int argc, char** argv);  // design_command.cc: the plugins found locally
+
+}  // namespace servotune::cli
+
+#include <string>
+
+#include "command_line.h"
+
+namespace servotune::cli {
+
+// JSON request file -> protobuf bytes of the named message type, and back (protobuf JSON mapping,
+// proto field names kept). Any message type of idl/proto is known to the CLI.
+StatusOr<std::string> JsonToPayload(const std::string& message_type, const std::string& json,
+                                    const std::string& field = "request");
+StatusOr<std::string> PayloadToJson(const std::string& message_type, const std::string& bytes);
+
+// remote_commands.cc: `design <plugin> --server ...` after design_command.cc parsed the flags.
+int RunDesignRemote(const std::string& plugin, const CommandLine& cl);
+
+}  // namespace servotune::cli

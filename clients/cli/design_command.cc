@@ -1,0 +1,121 @@
+// `servotune design <plugin> --request r.json --local [--out res.json]`: the plugin runs in this
+// process, loaded from the plugin directory exactly as the server's workers load it.
+#include <google/protobuf/descriptor.h>
+#include <google/protobuf/dynamic_message.h>
+#include <google/protobuf/util/json_util.h>
+
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "commands.h"
+#include "servotune/sdk/plugin_loader.h"
+
+namespace servotune::cli {
+namespace {
+
+std::unique_ptr<google::protobuf::Message> NewMessage(const std::string& type) {
+  const auto* d = google::protobuf::DescriptorPool::generated_pool()->FindMessageTypeByName(type);
+  if (d == nullptr) return nullptr;
+  const auto* prototype = google::protobuf::MessageFactory::generated_factory()->GetPrototype(d);
+  return prototype ? std::unique_ptr<google::protobuf::Message>(prototype->New()) : nullptr;
+}
+
+StatusOr<std::string> ReadFile(const std::string& path, const std::string& field) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return InvalidArgument(field, "cannot open '" + path + "'");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+}  // namespace
+
+StatusOr<std::string> JsonToPayload(const std::string& message_type, const std::string& json,
+                                    const std::string& field) {
+  auto message = NewMessage(message_type);
+  if (!message) return Status(StatusCode::kInternal, "unknown message type " + message_type);
+  google::protobuf::util::JsonParseOptions options;
+  auto st = google::protobuf::util::JsonStringToMessage(json, message.get(), options);
+  if (!st.ok()) {
+    return InvalidArgument(
+        field, "not a valid " + message_type + " in JSON: " + std::string(st.message()));
+  }
+  return message->SerializeAsString();
+}
+
+StatusOr<std::string> PayloadToJson(const std::string& message_type, const std::string& bytes) {
+  auto message = NewMessage(message_type);
+  if (!message) return Status(StatusCode::kInternal, "unknown message type " + message_type);
+  if (!message->ParseFromString(bytes)) {
+    return Status(StatusCode::kInternal, "result is not a valid " + message_type);
+  }
+  google::protobuf::util::JsonPrintOptions options;
+  options.add_whitespace = true;
+  options.preserve_proto_field_names = true;
+  options.always_print_primitive_fields = true;
+  std::string json;
+  auto st = google::protobuf::util::MessageToJsonString(*message, &json, options);
+  if (!st.ok()) return Status(StatusCode::kInternal, std::string(st.message()));
+  return json;
+}
+
+int RunDesign(int argc, char** argv) {
+  auto cl = ParseCommandLine(argc, argv, 2, {"request", "out", "plugin-dir", "timeout-s", "id"},
+                             {"local", "server", "wait"});
+  if (!cl.ok()) return Fail(cl.status());
+  if (cl->positional.size() != 1) return Fail(InvalidArgument("plugin", "name one plugin"));
+  const std::string plugin_name = cl->positional[0];
+  if (cl->Has("local") == cl->Has("server")) {
+    return Fail(InvalidArgument("--local/--server", "give exactly one of --local and --server"));
+  }
+  if (!cl->Has("request"))
+    return Fail(InvalidArgument("--request", "a request JSON file is needed"));
+  if (cl->Has("server")) return RunDesignRemote(plugin_name, *cl);
+
+  const std::string dir = cl->Value("plugin-dir", plugin::DefaultPluginDirectory());
+  plugin::PluginSet plugins = plugin::LoadPluginDirectory(dir);
+  for (const auto& [path, why] : plugins.refused) {
+    std::cerr << "servotune: refused plugin " << path << ": " << why.message() << "\n";
+  }
+  const plugin::LoadedPlugin* p = plugins.Find(plugin_name);
+  if (p == nullptr) {
+    return Fail({StatusCode::kNotFound, "no plugin '" + plugin_name + "' in " + dir, "plugin"});
+  }
+  auto json = ReadFile(cl->Value("request"), "--request");
+  if (!json.ok()) return Fail(json.status());
+  auto payload = JsonToPayload(p->request_type(), *json);
+  if (!payload.ok()) return Fail(payload.status());
+
+  plugin::RunOutcome outcome = p->Run(*payload);
+  if (!outcome.status.ok()) return Fail(outcome.status);
+  auto out = PayloadToJson(p->result_type(), outcome.result);
+  if (!out.ok()) return Fail(out.status());
+  if (cl->Has("out")) {
+    std::ofstream f(cl->Value("out"));
+    if (!(f << *out << "\n")) {
+      return Fail(InvalidArgument("--out", "cannot write '" + cl->Value("out") + "'"));
+    }
+  } else {
+    std::cout << *out << "\n";
+  }
+  return 0;
+}
+
+int RunPlugins(int argc, char** argv) {
+  auto cl = ParseCommandLine(argc, argv, 2, {"plugin-dir"}, {});
+  if (!cl.ok()) return Fail(cl.status());
+  const std::string dir = cl->Value("plugin-dir", plugin::DefaultPluginDirectory());
+  plugin::PluginSet plugins = plugin::LoadPluginDirectory(dir);
+  for (const auto& [name, p] : plugins.plugins) {
+    std::cout << name << " " << p->version() << "  " << p->request_type() << " -> "
+              << p->result_type() << "\n";
+  }
+  for (const auto& [path, why] : plugins.refused) {
+    std::cout << "refused " << path << ": " << why.message() << "\n";
+  }
+  return 0;
+}
+
+}  // namespace servotune::cli
