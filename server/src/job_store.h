@@ -41,7 +41,7 @@ struct JobRecord {
 };
 
 struct JobStoreOptions {
-  // FULL: fsync on every commit (survives power loss). NORMAL: WAL without fsync per commit (survives a
+  // The store always runs in WAL mode with a 5 s busy timeout. FULL: fsync on every commit (survives power loss). NORMAL: WAL without fsync per commit (survives a
   // process crash or kill -9, which is what the server guarantees by default).
   bool synchronous_full = false;
 };
@@ -61,7 +61,10 @@ class JobStore {
   StatusOr<AcceptOutcome> Accept(const JobRecord& request);
 
   Status MarkRunning(const std::string& request_id);  // attempts += 1
-  // Final state with its error (if any) and result bytes (if done); published = false.
+  // Final state with its error (if any) and result bytes (if done); published = false. Only an
+  // accepted or running request can be finished (or marked running): a second Finish of a final
+  // request is refused (kInvalidArgument, "... already done") and the first outcome is kept, so a
+  // request never completes twice. Unknown id: kNotFound.
   Status Finish(const std::string& request_id, JobState state, int32_t error_code,
                 const std::string& message, const std::string& field,
                 const std::string& result_type, const std::string& result);
@@ -74,7 +77,8 @@ class JobStore {
   StatusOr<std::vector<JobRecord>> Unpublished() const;
   // Counts per state, for ServerStatus.
   StatusOr<std::vector<std::pair<JobState, int64_t>>> CountByState() const;
-  // Deletes finished jobs older than the given time (result retention).
+  // Deletes finished and published jobs that finished before the given time (result retention).
+  // Unpublished results are kept until they are published.
   Status PurgeFinishedBefore(int64_t unix_ms);
 
  private:
