@@ -41,8 +41,10 @@ struct JobRecord {
 };
 
 struct JobStoreOptions {
-  // The store always runs in WAL mode with a 5 s busy timeout. FULL: fsync on every commit (survives power loss). NORMAL: WAL without fsync per commit (survives a
-  // process crash or kill -9, which is what the server guarantees by default).
+  // The store always runs in WAL mode with a 5 s busy timeout.
+  // FULL: fsync on every commit (survives power loss). NORMAL: WAL without fsync per commit (survives a
+  // process crash or kill -9, which is what the server guarantees by default, but a power loss or
+  // kernel panic may lose the last commits).
   bool synchronous_full = false;
 };
 
