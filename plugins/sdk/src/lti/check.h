@@ -1,0 +1,58 @@
+// Parameter checks shared by the lti sources: each returns InvalidArgument naming the field and the
+// value, e.g. "notch.zeta_den: -0.1 is negative".
+#pragma once
+
+#include <charconv>
+#include <cmath>
+#include <string>
+
+#include "servotune/sdk/status.h"
+
+namespace servotune::lti::internal {
+
+// "prefix.name", or "name" when there is no prefix.
+inline std::string Join(const std::string& prefix, const std::string& name) {
+  return prefix.empty() ? name : prefix + "." + name;
+}
+
+// Shortest round-trip text of a double ("12.5", "nan", "inf").
+inline std::string Num(double v) {
+  if (std::isnan(v)) return "NaN";
+  if (std::isinf(v)) return v > 0 ? "Infinity" : "-Infinity";
+  char buf[32];
+  auto [end, ec] = std::to_chars(buf, buf + sizeof(buf), v);
+  return ec == std::errc() ? std::string(buf, end) : std::string("?");
+}
+
+inline Status CheckFinite(const std::string& field, double v) {
+  if (!std::isfinite(v)) return InvalidArgument(field, Num(v) + " is not finite");
+  return {};
+}
+
+inline Status CheckPositive(const std::string& field, double v) {
+  if (Status s = CheckFinite(field, v); !s.ok()) return s;
+  if (!(v > 0.0)) return InvalidArgument(field, Num(v) + " is not positive");
+  return {};
+}
+
+inline Status CheckNonNegative(const std::string& field, double v) {
+  if (Status s = CheckFinite(field, v); !s.ok()) return s;
+  if (v < 0.0) return InvalidArgument(field, Num(v) + " is negative");
+  return {};
+}
+
+inline Status CheckSampleTime(const std::string& field, double sample_time_s) {
+  return CheckPositive(field, sample_time_s);
+}
+
+// A frequency [Hz] that a discrete realisation at T_s must represent: below Nyquist 1/(2 T_s).
+inline Status CheckBelowNyquist(const std::string& field, double freq_hz, double sample_time_s) {
+  const double nyquist_hz = 0.5 / sample_time_s;
+  if (!(freq_hz < nyquist_hz))
+    return InvalidArgument(field, Num(freq_hz) + " Hz is not below the Nyquist frequency " +
+                                      Num(nyquist_hz) + " Hz of sample_time_s " +
+                                      Num(sample_time_s));
+  return {};
+}
+
+}  // namespace servotune::lti::internal
