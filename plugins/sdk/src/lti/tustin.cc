@@ -31,9 +31,17 @@ Eigen::ArrayXd TustinEquivalentFrequencyHz(const Eigen::ArrayXd& freq_hz, double
 
 StatusOr<Biquad> TustinSection(const Eigen::Vector3d& num_s, const Eigen::Vector3d& den_s,
                                double c) {
-  // Substitute s = c (1 - q) / (1 + q), q = z^-1, and multiply by (1 + q)^2:
-  // p2 s^2 + p1 s + p0 -> (p2 c^2 + p1 c + p0) + 2 (p0 - p2 c^2) q + (p2 c^2 - p1 c + p0) q^2.
-  auto map = [c](const Eigen::Vector3d& p) {
+  const bool first_order = den_s[0] == 0.0;
+  if (first_order && num_s[0] != 0.0)
+    return InvalidArgument("num_s[0]",
+                           Num(num_s[0]) + ": the numerator degree exceeds the denominator's");
+  // Substitute s = c (1 - q) / (1 + q), q = z^-1, and multiply by (1 + q)^n, n the section order:
+  //   n = 2: p2 s^2 + p1 s + p0 -> (p2 c^2 + p1 c + p0) + 2 (p0 - p2 c^2) q + (p2 c^2 - p1 c + p0)
+  //   q^2, n = 1: p1 s + p0 -> (p1 c + p0) + (p0 - p1 c) q.
+  // (Mapping a first-order section as a second-order one would add a cancelling pole-zero pair at
+  // z = -1, a marginally stable pole in the filter.)
+  auto map = [c, first_order](const Eigen::Vector3d& p) {
+    if (first_order) return Eigen::Vector3d(p[1] * c + p[2], p[2] - p[1] * c, 0.0);
     const double c2 = c * c;
     return Eigen::Vector3d(p[0] * c2 + p[1] * c + p[2], 2.0 * (p[2] - p[0] * c2),
                            p[0] * c2 - p[1] * c + p[2]);
