@@ -271,6 +271,12 @@ TEST(FrfCsv, OneUnsplittableChannelIsA1x1Frf) {
   EXPECT_EQ(frf->inputs, 1);
   EXPECT_EQ(frf->name, "gp");
   EXPECT_EQ(frf->values(0, 0), Complex(2.0, 3.0));
+
+  // The last row need not end in a newline.
+  frf = ParseFrfCsv("freq_hz,gp_re,gp_im\n1,2,3\n2,4,5", "gp.csv");
+  ASSERT_TRUE(frf.ok()) << frf.status().ToString();
+  ASSERT_EQ(frf->points(), 2);
+  EXPECT_EQ(frf->values(1, 0), Complex(4.0, 5.0));
 }
 
 TEST(FrfCsv, ReadsAFileWrittenByNumpyAgainstTheModel) {

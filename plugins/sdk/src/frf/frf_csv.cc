@@ -1,5 +1,5 @@
 // CSV FRF reader and writer (frf_io.h). The reader scans the text once: memchr for line and field
-// ends, std::from_chars for numbers, values stored straight into a row-major table.
+// ends, std::from_chars for numbers, each number stored straight into its place in the result.
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -162,67 +162,73 @@ StatusOr<CsvChannels> ParseComplexCsv(std::string_view text, std::string_view so
   const Header& header = *parsed_header;
   const int columns = static_cast<int>(header.columns.size());
 
-  // Row-major table of every number; the line count bounds the row count.
-  const std::size_t max_rows = std::count(text.begin(), text.end(), '\n') + 1;
-  std::vector<double> table;
-  table.reserve(max_rows * columns);
+  // Each number goes straight to its place: column c to destination[c] + stride[c] * row, where
+  // a channel's re/im are the two doubles of its std::complex elements. The line count bounds the
+  // row count (the header's newline makes up for a last row without one); the arrays are trimmed
+  // at the end when blank or comment lines were skipped.
+  const Eigen::Index max_rows = std::count(text.begin(), text.end(), '\n');
+  CsvChannels channels;
+  channels.names = header.names;
+  channels.freq_hz.resize(max_rows);
+  channels.values.assign(header.names.size(), Eigen::ArrayXcd(max_rows));
+  std::vector<double*> destination(columns);
+  std::vector<int> stride(columns, 2);
+  destination[0] = channels.freq_hz.data();
+  stride[0] = 1;
+  for (std::size_t ch = 0; ch < header.names.size(); ++ch) {
+    double* parts = reinterpret_cast<double*>(channels.values[ch].data());
+    destination[header.re_column[ch]] = parts;
+    destination[header.im_column[ch]] = parts + 1;
+  }
   int rows = 0;
   double previous_freq = 0.0;
   while (const std::optional<std::string_view> line = lines.Next()) {
-    const std::string where = source + ":" + std::to_string(lines.line());
+    // "<source>:<line>", built only for an error message.
+    const auto where = [&] { return source + ":" + std::to_string(lines.line()); };
     std::size_t start = 0;
     for (int c = 0; c < columns; ++c) {
       const std::size_t comma = line->find(',', start);
       const bool last = c + 1 == columns;
       if (comma == std::string_view::npos && !last)
-        return InvalidArgument("", where + ": " + std::to_string(c + 1) + " fields, expected " +
+        return InvalidArgument("", where() + ": " + std::to_string(c + 1) + " fields, expected " +
                                        std::to_string(columns) + " as in the header");
       if (comma != std::string_view::npos && last) {
         const int fields = 1 + static_cast<int>(std::count(line->begin(), line->end(), ','));
-        return InvalidArgument("", where + ": " + std::to_string(fields) + " fields, expected " +
+        return InvalidArgument("", where() + ": " + std::to_string(fields) + " fields, expected " +
                                        std::to_string(columns) + " as in the header");
       }
       const std::string_view field = Trim(line->substr(start, comma - start));
       double x = 0.0;
       if (std::optional<std::string> error = ParseNumber(field, &x))
-        return InvalidArgument("", where + ": column '" + header.columns[c] + "': " + *error);
+        return InvalidArgument("", where() + ": column '" + header.columns[c] + "': " + *error);
       if (c == 0) {
         if (!(x > 0.0))
           return InvalidArgument(
-              "", where + ": column 'freq_hz': " + DoubleText(x) + " is not positive");
+              "", where() + ": column 'freq_hz': " + DoubleText(x) + " is not positive");
         if (rows > 0 && !(x > previous_freq))
-          return InvalidArgument("", where + ": column 'freq_hz': " + DoubleText(x) +
+          return InvalidArgument("", where() + ": column 'freq_hz': " + DoubleText(x) +
                                          " is not greater than the previous " +
                                          DoubleText(previous_freq));
         previous_freq = x;
       }
-      table.push_back(x);
+      destination[c][static_cast<std::ptrdiff_t>(stride[c]) * rows] = x;
       start = comma + 1;
     }
     ++rows;
   }
   if (rows == 0) return InvalidArgument("", source + ": no data rows after the header");
 
-  using Table =
-      Eigen::Map<const Eigen::Array<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
-  const Table data(table.data(), rows, columns);
-  CsvChannels channels;
-  channels.freq_hz = data.col(0);
-  channels.names = header.names;
-  channels.values.resize(header.names.size());
-  for (std::size_t ch = 0; ch < header.names.size(); ++ch) {
-    Eigen::ArrayXcd& v = channels.values[ch];
-    v.resize(rows);
-    v.real() = data.col(header.re_column[ch]);
-    v.imag() = data.col(header.im_column[ch]);
+  if (rows < max_rows) {
+    channels.freq_hz.conservativeResize(rows);
+    for (Eigen::ArrayXcd& v : channels.values) v.conservativeResize(rows);
   }
   return channels;
 }
 
 StatusOr<CsvChannels> ReadComplexCsv(const std::string& path) {
-  std::string text;
-  if (Status s = servotune::internal::ReadTextFile(path, &text); !s.ok()) return s;
-  return ParseComplexCsv(text, path);
+  servotune::internal::MappedText file;
+  if (Status s = file.Open(path); !s.ok()) return s;
+  return ParseComplexCsv(file.text(), path);
 }
 
 namespace {
@@ -326,9 +332,9 @@ StatusOr<Frf> ParseFrfCsv(std::string_view text, std::string_view source_name,
 }
 
 StatusOr<Frf> ReadFrfCsv(const std::string& path, double sample_time_s) {
-  std::string text;
-  if (Status s = servotune::internal::ReadTextFile(path, &text); !s.ok()) return s;
-  return ParseFrfCsv(text, path, sample_time_s);
+  servotune::internal::MappedText file;
+  if (Status s = file.Open(path); !s.ok()) return s;
+  return ParseFrfCsv(file.text(), path, sample_time_s);
 }
 
 namespace {
