@@ -16,6 +16,7 @@ foreach(t ${unit_tests})
   servotune_test(${t})
 endforeach()
 
+add_subdirectory(plugins)  # test-only plugins for the server's fault and integration tests
 foreach(dir integration fault bench)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})

@@ -13,3 +13,10 @@ function(servotune_link_server_core_tests)
   endif()
 endfunction()
 cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR}/tests CALL servotune_link_server_core_tests)
+
+# The pool runs the real servotune-worker over the real test plugins (tests/plugins).
+servotune_test(${CMAKE_CURRENT_SOURCE_DIR}/worker_pool_test.cc servotune_server_core)
+target_compile_definitions(worker_pool_test PRIVATE
+  SERVOTUNE_REFUSED_PLUGIN_DIR="${SERVOTUNE_REFUSED_PLUGIN_DIR}")
+add_dependencies(worker_pool_test servotune-worker servotune_plugin_test_sleep
+  servotune_plugin_test_crash servotune_plugin_test_noop servotune_plugin_test_wrong_api)

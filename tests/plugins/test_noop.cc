@@ -1,0 +1,18 @@
+// test_noop: returns its request unchanged (round trips and the pool's overhead benchmark).
+#include "servotune/sdk/plugin_support.h"
+#include "servotune/v1/test_plugins.pb.h"
+
+namespace servotune::test_plugins {
+namespace {
+
+Status Noop(const v1::TestNoopPayload& request, v1::TestNoopPayload* result,
+            const plugin::Context&) {
+  *result = request;
+  return Status::Ok();
+}
+
+}  // namespace
+}  // namespace servotune::test_plugins
+
+SERVOTUNE_PLUGIN("test_noop", "0.1.0", servotune::v1::TestNoopPayload,
+                 servotune::v1::TestNoopPayload, servotune::test_plugins::Noop)
