@@ -1,5 +1,5 @@
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_executable(servotune ${CLI_SOURCES})
 target_compile_options(servotune PRIVATE ${SERVOTUNE_WARNINGS})
-target_link_libraries(servotune PRIVATE servotune_sdk)
+target_link_libraries(servotune PRIVATE servotune_sdk servotune_bus)
 set_target_properties(servotune PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

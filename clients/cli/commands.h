@@ -7,6 +7,10 @@ namespace servotune::cli {
 int RunAnalyze(int argc, char** argv);  // analyze_command.cc
 int RunDesign(int argc, char** argv);   // design_command.cc: --local here, --server via remote
 int RunPlugins(int argc, char** argv);  // design_command.cc: the plugins found locally
+int RunStatus(int argc, char** argv);   // remote_commands.cc: the live servers
+int RunWatch(int argc, char** argv);    // remote_commands.cc: follow a request
+int RunResult(int argc, char** argv);   // remote_commands.cc: a request's result
+int RunCancel(int argc, char** argv);   // remote_commands.cc: cancel a request
 
 }  // namespace servotune::cli
 

@@ -18,6 +18,10 @@ constexpr Command kCommands[] = {
     {"design", servotune::cli::RunDesign,
      "design <plugin> --request r.json (--local | --server) [--wait] [--out res.json]"},
     {"plugins", servotune::cli::RunPlugins, "plugins   (list the plugins this CLI finds)"},
+    {"status", servotune::cli::RunStatus, "status [--timeout-s s]   (the live servers)"},
+    {"watch", servotune::cli::RunWatch, "watch <id> [--timeout-s s]"},
+    {"result", servotune::cli::RunResult, "result <id> [--out res.json] [--wait] [--timeout-s s]"},
+    {"cancel", servotune::cli::RunCancel, "cancel <id> [--reason text] [--timeout-s s]"},
 };
 
 int Usage(std::ostream& os, int code) {
