@@ -20,3 +20,4 @@ target_compile_definitions(worker_pool_test PRIVATE
   SERVOTUNE_REFUSED_PLUGIN_DIR="${SERVOTUNE_REFUSED_PLUGIN_DIR}")
 add_dependencies(worker_pool_test servotune-worker servotune_plugin_test_sleep
   servotune_plugin_test_crash servotune_plugin_test_noop servotune_plugin_test_wrong_api)
+servotune_test(${CMAKE_CURRENT_SOURCE_DIR}/worker_protocol_test.cc servotune_server_core)

@@ -329,6 +329,29 @@ TEST(WorkerPool, AWorkerKilledWhileIdleIsReplacedWithoutFailingARequest) {
   }
 }
 
+TEST(WorkerPool, AWorkerKilledWhileTakingABigRequestFailsNothingButThatWorker) {
+  auto pool = StartPool(Options(1));
+  ASSERT_NE(pool, nullptr);
+  const std::string request = NoopRequest(std::string(20u << 20, 'z'));
+  for (int delay_ms : {1, 5, 20}) {
+    const int pid = pool->idle_worker_pids().at(0);
+    std::thread killer([&] {
+      std::this_thread::sleep_for(milliseconds(delay_ms));
+      kill(pid, SIGKILL);
+    });
+    // The pool's write meets a closed pipe (EPIPE, not SIGPIPE: this process must survive). If the
+    // worker had not started the request it goes to a new worker; if it had, it failed.
+    WorkOutcome out = RunOn(*pool, "test_noop", request);
+    killer.join();
+    if (out.status.ok()) {
+      EXPECT_TRUE(out.result == request);
+    } else {
+      EXPECT_EQ(out.status.message(), "plugin 'test_noop' crashed: SIGKILL (signal 9)");
+    }
+    ExpectNoopWorks(*pool);
+  }
+}
+
 TEST(WorkerPool, TwoRequestsOnTwoWorkersRunInParallel) {
   auto pool = StartPool(Options(2));
   ASSERT_NE(pool, nullptr);
