@@ -95,9 +95,10 @@ struct ResonantTerm {
 };
 
 // F(s) = 1 + sum_i (rho_i1 2 zeta_i w_i s + rho_i2 w_i^2) / (s^2 + 2 zeta_i w_i s + w_i^2)
-// (DESIGN.md §3.2), linear in rho: rho = 0 gives F = 1, and at w_i the term is rho_i1 - j rho_i2,
-// so the two weights set gain and phase there. Discrete: each term Tustin pre-warped at its own w_i
-// and the sum realised as one biquad per term (zeros from the parallel realisation).
+// (DESIGN.md §3.2), linear in rho: rho = 0 gives F = 1, and at s = j w_i the term is
+// rho_i1 - j rho_i2 / (2 zeta_i), so the two weights set gain and phase there. Discrete: each term
+// Tustin pre-warped at its own w_i and the sum realised as one biquad per term (zeros from the
+// parallel realisation).
 struct ResonantFilter {
   static constexpr const char* kFamily = "resonant";
   std::vector<ResonantTerm> terms;
