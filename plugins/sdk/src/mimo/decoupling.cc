@@ -6,36 +6,48 @@
 
 namespace servotune::mimo {
 
-RealApproximation Align(const Eigen::MatrixXcd& z) {
-  const Eigen::Index rows = z.rows();
+namespace {
+
+// The turn theta that makes z e^{j theta} as nearly real as possible, for the stacked real and
+// imaginary parts W = [Re z  Im z]: Re(z e^{j theta}) = W [cos theta; -sin theta] is longest along
+// the first right singular vector of W. The sign is chosen so the largest entry of Re(z e^{j
+// theta}) is positive.
+template <typename Vector>
+double AlignTurn(const Vector& z) {
+  Eigen::MatrixXd w(z.size(), 2);
+  w.col(0) = z.real();
+  w.col(1) = z.imag();
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(w, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  const Eigen::Vector2d direction = svd.matrixV().col(0);
+  double theta = std::atan2(-direction[1], direction[0]);
+  const Eigen::VectorXd k = w * Eigen::Vector2d(std::cos(theta), -std::sin(theta));
+  Eigen::Index largest = 0;
+  if (k.size() > 0) k.cwiseAbs().maxCoeff(&largest);
+  if (k.size() > 0 && k[largest] < 0.0) theta += theta > 0.0 ? -EIGEN_PI : EIGEN_PI;
+  return theta;
+}
+
+}  // namespace
+
+RealApproximation Align(const Eigen::MatrixXcd& z, AlignPhase phase) {
   const Eigen::Index cols = z.cols();
-  RealApproximation a{Eigen::MatrixXd(rows, cols), Eigen::VectorXd(cols), Eigen::VectorXd(cols)};
-  Eigen::MatrixXd w(rows, 2);
+  RealApproximation a{Eigen::MatrixXd(z.rows(), cols), Eigen::VectorXd(cols),
+                      Eigen::VectorXd(cols)};
+  if (phase == AlignPhase::kCommon)
+    a.theta_rad.setConstant(AlignTurn(z.reshaped()));
+  else
+    for (Eigen::Index i = 0; i < cols; ++i) a.theta_rad[i] = AlignTurn(z.col(i));
   for (Eigen::Index i = 0; i < cols; ++i) {
-    w.col(0) = z.col(i).real();
-    w.col(1) = z.col(i).imag();
-    Eigen::JacobiSVD<Eigen::MatrixXd> svd(w, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    // Re(z e^{j theta}) = W [cos theta; -sin theta], largest along the first right singular vector.
-    const Eigen::Vector2d direction = svd.matrixV().col(0);
-    double theta = std::atan2(-direction[1], direction[0]);
-    Eigen::VectorXd k = svd.singularValues()[0] * svd.matrixU().col(0);
-    Eigen::Index largest = 0;
-    k.cwiseAbs().maxCoeff(&largest);
-    if (rows > 0 && k[largest] < 0.0) {
-      k = -k;
-      theta += theta > 0.0 ? -EIGEN_PI : EIGEN_PI;
-    }
-    // Re(z e^{j theta}) with theta as above is exactly k; recomputing keeps U's sign out of it.
-    a.matrix.col(i) = (z.col(i) * std::polar(1.0, theta)).real();
-    a.theta_rad[i] = theta;
-    a.column_residual[i] = svd.singularValues().size() > 1 ? svd.singularValues()[1] : 0.0;
+    const Eigen::VectorXcd turned = z.col(i) * std::polar(1.0, a.theta_rad[i]);
+    a.matrix.col(i) = turned.real();
+    a.column_residual[i] = turned.imag().norm();
   }
   return a;
 }
 
 StaticDecoupling StaticRealDecoupling(const Eigen::MatrixXcd& p, DecouplingMethod method) {
   StaticDecoupling d;
-  d.real_approximation = Align(p).matrix;
+  d.real_approximation = Align(p, AlignPhase::kCommon).matrix;
   if (method == DecouplingMethod::kRealApproximationSvd) {
     // M 1.2.2: G0 = U S V^T, T_u = V, T_y = U^T
     Eigen::JacobiSVD<Eigen::MatrixXd> svd(d.real_approximation,

@@ -9,6 +9,11 @@
 // ||Im(z e^{j theta})|| is sigma_2. Each k_i is defined up to its sign (theta_i up to pi); the
 // convention here makes the entry of k_i of largest modulus positive. A matrix c A (c complex, A
 // real) comes back as |c| A up to the column signs.
+//
+// Per-column phases suit direction matrices (singular or eigenvector matrices, whose columns each
+// carry an arbitrary phase). A plant matrix P(j w0) that a real T_y P T_u is to decouple can only
+// lose one phase common to all entries: its real approximation turns the whole matrix by one theta
+// (the same closed form with W = [vec x  vec y]).
 #pragma once
 
 #include <Eigen/Dense>
@@ -19,17 +24,23 @@
 
 namespace servotune::mimo {
 
+enum class AlignPhase {
+  kPerColumn,  // ALIGN proper: one theta_i per column
+  kCommon,     // one theta for the whole matrix
+};
+
 struct RealApproximation {
   Eigen::MatrixXd matrix;           // K: column i approximates z_i e^{j theta_i}
   Eigen::VectorXd theta_rad;        // theta_i, the turn applied to column i [rad]
-  Eigen::VectorXd column_residual;  // || z_i e^{j theta_i} - k_i || = sigma_2([x_i y_i])
+  Eigen::VectorXd column_residual;  // || z_i e^{j theta_i} - k_i || = || Im(z_i e^{j theta_i}) ||
 };
 
-// ALIGN of a complex matrix (any size), column by column.
-RealApproximation Align(const Eigen::MatrixXcd& z);
+// The real approximation of a complex matrix (any size).
+RealApproximation Align(const Eigen::MatrixXcd& z, AlignPhase phase = AlignPhase::kPerColumn);
 
 enum class DecouplingMethod {
-  // M 1.2.2: G0 = ALIGN(P(j w0)) real, its SVD G0 = U S V^T, T_u = V, T_y = U^T.
+  // M 1.2.2: G0 = Re(P(j w0) e^{j theta}), the common-phase real approximation, its SVD
+  // G0 = U S V^T, T_u = V, T_y = U^T; T_y P T_u = e^{-j theta} (S + j U^T Im(P e^{j theta}) V).
   kRealApproximationSvd,
   // B Prop. 6: the complex SVD P(j w0) = U S V^H gives T_y~ = U^-1 = U^H, T_u~ = V^-H = V, and
   // ALIGN makes them real: T_u = ALIGN(V), T_y = ALIGN(U)^T (each singular pair turned by its own
