@@ -2,7 +2,6 @@
 // process, loaded from the plugin directory exactly as the server's workers load it.
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/dynamic_message.h>
-#include <google/protobuf/util/json_util.h>
 
 #include <fstream>
 #include <iostream>
@@ -10,6 +9,7 @@
 #include <sstream>
 
 #include "commands.h"
+#include "servotune/sdk/json.h"
 #include "servotune/sdk/plugin_loader.h"
 
 namespace servotune::cli {
@@ -36,12 +36,7 @@ StatusOr<std::string> JsonToPayload(const std::string& message_type, const std::
                                     const std::string& field) {
   auto message = NewMessage(message_type);
   if (!message) return Status(StatusCode::kInternal, "unknown message type " + message_type);
-  google::protobuf::util::JsonParseOptions options;
-  auto st = google::protobuf::util::JsonStringToMessage(json, message.get(), options);
-  if (!st.ok()) {
-    return InvalidArgument(
-        field, "not a valid " + message_type + " in JSON: " + std::string(st.message()));
-  }
+  if (Status s = ParseJson(json, message.get()); !s.ok()) return s.WithFieldPrefix(field);
   return message->SerializeAsString();
 }
 
@@ -51,14 +46,7 @@ StatusOr<std::string> PayloadToJson(const std::string& message_type, const std::
   if (!message->ParseFromString(bytes)) {
     return Status(StatusCode::kInternal, "result is not a valid " + message_type);
   }
-  google::protobuf::util::JsonPrintOptions options;
-  options.add_whitespace = true;
-  options.preserve_proto_field_names = true;
-  options.always_print_primitive_fields = true;
-  std::string json;
-  auto st = google::protobuf::util::MessageToJsonString(*message, &json, options);
-  if (!st.ok()) return Status(StatusCode::kInternal, std::string(st.message()));
-  return json;
+  return ToJson(*message);
 }
 
 int RunDesign(int argc, char** argv) {
