@@ -17,7 +17,7 @@ foreach(t ${unit_tests})
 endforeach()
 
 add_subdirectory(plugins)  # test-only plugins for the server's fault and integration tests
-foreach(dir integration fault bench)
+foreach(dir analysis integration fault bench)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
