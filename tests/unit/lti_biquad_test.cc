@@ -7,6 +7,7 @@
 
 #include "servotune/sdk/lti/biquad.h"
 #include "servotune/sdk/lti/filters.h"
+#include "servotune/sdk/lti/polynomial.h"
 #include "servotune/v1/common.pb.h"
 
 namespace servotune::lti {
@@ -100,6 +101,36 @@ TEST(BiquadCascade, SinusoidReachesTheSteadyStateAmplitudeOfTheFrf) {
   EXPECT_LT(worst, 1e-12);
   EXPECT_NEAR(peak, std::abs(h), 1e-3);  // sampled peak of the sinusoid, 200 samples at 90 Hz
   EXPECT_LT(std::abs(h), 0.8);           // and the notch does attenuate there
+}
+
+TEST(BiquadCascade, FromADiscreteTransferFunction) {
+  // A fifth-order TF with a one-sample delay (b0 = 0) and a shorter numerator: the cascade must
+  // reproduce it on the whole unit circle.
+  DiscreteTf tf;
+  tf.sample_time_s = 1e-4;
+  tf.num = (Eigen::VectorXd(4) << 0.0, 0.3, -0.21, 0.05).finished();
+  tf.den =
+      PolyMultiply(PolyMultiply(Eigen::Vector3d(1.0, -1.6, 0.81), Eigen::Vector3d(1.0, 0.1, 0.3)),
+                   Eigen::Vector2d(1.0, -0.95));
+  StatusOr<BiquadCascade> c = ToBiquadCascade(tf);
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_EQ(c->sections.size(), 3u);
+  EXPECT_TRUE(c->Stable());
+  const Eigen::ArrayXd f = Eigen::ArrayXd::LinSpaced(400, 0.0, 5000.0);
+  const Eigen::ArrayXcd a = c->Evaluate(f), b = tf.Evaluate(f);
+  EXPECT_LT(((a - b).abs() / b.abs()).maxCoeff(), 1e-12);
+  // An FIR filter (den = 1) and the round trip cascade -> TF -> cascade.
+  DiscreteTf fir{Eigen::Vector3d(0.25, 0.5, 0.25), Eigen::VectorXd::Ones(1), 1e-3};
+  StatusOr<BiquadCascade> cf = ToBiquadCascade(fir);
+  ASSERT_TRUE(cf.ok());
+  EXPECT_LT((cf->Evaluate(f / 10.0) - fir.Evaluate(f / 10.0)).abs().maxCoeff(), 1e-14);
+  StatusOr<BiquadCascade> round = ToBiquadCascade(TwoSections().ToDiscreteTf());
+  ASSERT_TRUE(round.ok());
+  const Eigen::ArrayXd g = Eigen::ArrayXd::LinSpaced(50, 0.0, 500.0);
+  EXPECT_LT((round->Evaluate(g) - TwoSections().Evaluate(g)).abs().maxCoeff(), 1e-12);
+  DiscreteTf bad = tf;
+  bad.den[0] = 0.0;
+  EXPECT_EQ(ToBiquadCascade(bad).status().field(), "tf.den[0]");
 }
 
 TEST(BiquadCascade, Stability) {

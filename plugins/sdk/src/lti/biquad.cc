@@ -4,6 +4,7 @@
 #include <numbers>
 
 #include "lti/check.h"
+#include "lti/root_groups.h"
 #include "servotune/v1/common.pb.h"
 
 namespace servotune::lti {
@@ -85,6 +86,46 @@ StatusOr<BiquadCascade> Series(const BiquadCascade& a, const BiquadCascade& b) {
   r.gain *= b.gain;
   r.sections.insert(r.sections.end(), b.sections.begin(), b.sections.end());
   return r;
+}
+
+namespace {
+
+// p without its trailing (highest power of z^-1) exact zeros; at least one coefficient kept.
+Eigen::VectorXd TrimTrailingZeros(const Eigen::VectorXd& p) {
+  Eigen::Index n = p.size();
+  while (n > 1 && p[n - 1] == 0.0) --n;
+  return p.head(n);
+}
+
+}  // namespace
+
+StatusOr<BiquadCascade> ToBiquadCascade(const DiscreteTf& tf) {
+  if (Status s = tf.Validate("tf"); !s.ok()) return s;
+  BiquadCascade cascade;
+  cascade.sample_time_s = tf.sample_time_s;
+  const Eigen::VectorXd num = TrimTrailingZeros(tf.num), den = TrimTrailingZeros(tf.den);
+  Eigen::Index delay = 0;
+  while (delay < num.size() && num[delay] == 0.0) ++delay;
+  if (delay == num.size()) {  // the zero filter
+    cascade.gain = 0.0;
+    return cascade;
+  }
+  // H = (b_d / a_0) q^d prod (1 - zeta_i q) / prod (1 - p_j q), q = z^-1, whose z-roots are the
+  // roots of [b_d .. b_n] and [a_0 .. a_N] read in descending powers of z. In z:
+  // H = (b_d / a_0) z^(N - m - d) prod (z - zeta_i) / prod (z - p_j), the power of z as extra
+  // zeros (or poles) at the origin; the delay d is the remaining degree difference.
+  const Eigen::VectorXcd zeta = PolyRoots(num.tail(num.size() - delay));
+  const Eigen::VectorXcd poles = PolyRoots(den);
+  const Eigen::Index m = zeta.size(), n = poles.size();
+  const Eigen::Index origin = n - m - delay;
+  Eigen::VectorXcd zeros_z = Eigen::VectorXcd::Zero(m + std::max<Eigen::Index>(origin, 0));
+  zeros_z.head(m) = zeta;
+  Eigen::VectorXcd poles_z = Eigen::VectorXcd::Zero(n + std::max<Eigen::Index>(-origin, 0));
+  poles_z.head(n) = poles;
+  cascade.gain = num[delay] / den[0];
+  for (const internal::SectionPair& s : internal::PairSections(zeros_z, poles_z))
+    cascade.sections.push_back(internal::SectionFromZ(s.numerator, s.denominator));
+  return cascade;
 }
 
 CascadeFilterState::CascadeFilterState(BiquadCascade filter)

@@ -173,17 +173,6 @@ ContinuousTf TermTf(const ResonantTerm& t) {
 
 bool Active(const ResonantTerm& t) { return t.rho1 != 0.0 || t.rho2 != 0.0; }
 
-// A section from factors monic in z (descending powers, numerator degree <= denominator degree <=
-// 2): prod (z - z_i) / prod (z - p_i) = q^(dd - dn) num(q) / den(q) with q = z^-1, so the
-// z-coefficients are the q-coefficients, the numerator delayed by the degree difference.
-Biquad SectionFromZ(const Eigen::VectorXd& num_z, const Eigen::VectorXd& den_z) {
-  Eigen::Vector3d b = Eigen::Vector3d::Zero(), a = Eigen::Vector3d::Zero();
-  const Eigen::Index delay = den_z.size() - num_z.size();
-  b.segment(delay, num_z.size()) = num_z;
-  a.head(den_z.size()) = den_z;
-  return {b[0], b[1], b[2], a[1], a[2]};
-}
-
 }  // namespace
 
 StatusOr<std::vector<ResonantFilter::Basis>> ResonantFilter::Bases(const Eigen::ArrayXd& freq_hz,
@@ -275,7 +264,7 @@ StatusOr<BiquadCascade> ResonantFilter::Discrete(double sample_time_s) const {
   Eigen::EigenSolver<Eigen::MatrixXd> eig(a - b * c / d, /*computeEigenvectors=*/false);
   cascade.gain = d;
   for (const internal::SectionPair& s : internal::PairSections(eig.eigenvalues(), poles))
-    cascade.sections.push_back(SectionFromZ(s.numerator, s.denominator));
+    cascade.sections.push_back(internal::SectionFromZ(s.numerator, s.denominator));
   return cascade;
 }
 

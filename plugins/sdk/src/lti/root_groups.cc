@@ -89,4 +89,11 @@ std::vector<SectionPair> PairSections(const Eigen::VectorXcd& zeros,
   return sections;
 }
 
+Biquad SectionFromZ(const Eigen::VectorXd& num_z, const Eigen::VectorXd& den_z) {
+  Eigen::Vector3d b = Eigen::Vector3d::Zero(), a = Eigen::Vector3d::Zero();
+  b.segment(den_z.size() - num_z.size(), num_z.size()) = num_z;
+  a.head(den_z.size()) = den_z;
+  return {b[0], b[1], b[2], a[1], a[2]};
+}
+
 }  // namespace servotune::lti::internal

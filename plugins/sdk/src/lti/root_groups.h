@@ -6,6 +6,8 @@
 #include <Eigen/Dense>
 #include <vector>
 
+#include "servotune/sdk/lti/biquad.h"
+
 namespace servotune::lti::internal {
 
 struct SectionPair {
@@ -20,5 +22,10 @@ std::vector<Eigen::VectorXcd> GroupRoots(const Eigen::VectorXcd& roots);
 // One section per pole group; each zero group goes with the nearest pole group of at least its
 // degree (greedy on the distance between representative roots). Needs #zeros <= #poles.
 std::vector<SectionPair> PairSections(const Eigen::VectorXcd& zeros, const Eigen::VectorXcd& poles);
+
+// A biquad from z-factors monic in descending powers, numerator degree <= denominator degree <= 2:
+// prod (z - z_i) / prod (z - p_i) = q^(dd - dn) num(q) / den(q) with q = z^-1, so the
+// z-coefficients are the q-coefficients, the numerator delayed by the degree difference.
+Biquad SectionFromZ(const Eigen::VectorXd& num_z, const Eigen::VectorXd& den_z);
 
 }  // namespace servotune::lti::internal

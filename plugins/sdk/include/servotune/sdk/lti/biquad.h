@@ -52,6 +52,11 @@ struct BiquadCascade {
 // Series connection; both at the same sample time.
 StatusOr<BiquadCascade> Series(const BiquadCascade& a, const BiquadCascade& b);
 
+// A discrete transfer function as a cascade: its zeros and poles in z (leading zero coefficients of
+// num are pure delays) grouped into second-order sections as in Tustin(), the ratio of the first
+// non-zero coefficients as the gain. For controllers given as rational functions in z^-1.
+StatusOr<BiquadCascade> ToBiquadCascade(const DiscreteTf& tf);
+
 // A running filter for sample-by-sample simulation: direct form II transposed per section,
 // s1 <- b1 x - a1 y + s2, s2 <- b2 x - a2 y, y = b0 x + s1, the gain applied at the input.
 class CascadeFilterState {
