@@ -69,9 +69,13 @@ struct Connection {
   bus::ServerStatus server;
 };
 
-StatusOr<Connection> Connect(milliseconds discovery, const std::string& plugin = {}) {
+// `track`: a request id whose durable status must be kept from the first sample on (it arrives
+// while the client discovers the server).
+StatusOr<Connection> Connect(milliseconds discovery, const std::string& plugin = {},
+                             const std::string& track = {}) {
   auto client = bus::DesignClient::Open(bus::BusOptions{});
   if (!client.ok()) return client.status();
+  if (!track.empty()) (*client)->Track(track);
   auto server = (*client)->WaitForServer(discovery, plugin);
   if (!server.ok()) return server.status();
   return Connection{std::move(*client), std::move(*server)};
@@ -221,7 +225,7 @@ int RunWatch(int argc, char** argv) {
   const std::string id = cl->positional[0];
   auto timeout = TimeoutSeconds(*cl, kDefaultWaitS);
   if (!timeout.ok()) return Fail(timeout.status());
-  auto connection = Connect(Ms(std::min(*timeout, kDefaultDiscoveryS)));
+  auto connection = Connect(Ms(std::min(*timeout, kDefaultDiscoveryS)), {}, id);
   if (!connection.ok()) return Fail(connection.status());
   bus::DesignClient& client = *connection->client;
   auto known = client.WaitForAnyStatus(id, kStatusSettle);
@@ -250,7 +254,7 @@ int RunResult(int argc, char** argv) {
   const std::string id = cl->positional[0];
   auto timeout = TimeoutSeconds(*cl, cl->Has("wait") ? kDefaultWaitS : kDefaultDiscoveryS);
   if (!timeout.ok()) return Fail(timeout.status());
-  auto connection = Connect(Ms(std::min(*timeout, kDefaultDiscoveryS)));
+  auto connection = Connect(Ms(std::min(*timeout, kDefaultDiscoveryS)), {}, id);
   if (!connection.ok()) return Fail(connection.status());
   bus::DesignClient& client = *connection->client;
   auto known = client.WaitForAnyStatus(id, kStatusSettle);
@@ -280,7 +284,7 @@ int RunCancel(int argc, char** argv) {
   const std::string id = cl->positional[0];
   auto timeout = TimeoutSeconds(*cl, kDefaultDiscoveryS);
   if (!timeout.ok()) return Fail(timeout.status());
-  auto connection = Connect(Ms(*timeout));
+  auto connection = Connect(Ms(*timeout), {}, id);
   if (!connection.ok()) return Fail(connection.status());
   bus::DesignClient& client = *connection->client;
   if (Status st = client.Cancel(id, cl->Value("reason")); !st.ok()) return Fail(st);
