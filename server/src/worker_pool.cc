@@ -58,21 +58,6 @@ int WaitBlocking(pid_t pid) {
   return status;
 }
 
-// Waits up to `limit` for `pid` to exit, then kills it. Returns its wait status.
-int WaitOrKill(pid_t pid, milliseconds limit) {
-  const auto until = Clock::now() + limit;
-  int status = 0;
-  for (auto nap = milliseconds(1);; nap = std::min(nap * 2, milliseconds(50))) {
-    const pid_t r = waitpid(pid, &status, WNOHANG);
-    if (r == pid) return status;
-    if (r < 0 && errno != EINTR) return 0;
-    if (Clock::now() >= until) break;
-    std::this_thread::sleep_for(nap);
-  }
-  kill(pid, SIGKILL);
-  return WaitBlocking(pid);
-}
-
 // Pipe ends land at fd >= 3, so posix_spawn's dup2 onto 0 and 1 never collides with them.
 Status MakePipe(int fds[2]) {
   if (pipe2(fds, O_CLOEXEC) != 0) return {StatusCode::kInternal, "pipe2: " + ErrnoText(errno)};
@@ -108,30 +93,33 @@ struct Process {
     if (from_worker >= 0) close(from_worker);
     to_worker = from_worker = -1;
   }
-  // Reaps an exited worker; returns its wait status.
-  int Reap() {
-    const int status = WaitOrKill(pid, kExitWait);
+
+  // True once the worker has ended. It is left a zombie (WNOWAIT), so its pid and process group
+  // cannot be reused before Reap kills what is left of the group.
+  bool HasEnded() const {
+    siginfo_t info{};
+    return waitid(P_PID, static_cast<id_t>(pid), &info, WEXITED | WNOHANG | WNOWAIT) == 0 &&
+           info.si_pid == pid;
+  }
+
+  // Waits up to `limit` for the worker to end, then kills it and everything in its process group
+  // (children a plugin forked, which would otherwise hold the pipes open), reaps it and closes the
+  // pipes. Returns its wait status.
+  int Reap(milliseconds limit = kExitWait) {
+    const auto until = Clock::now() + limit;
+    for (auto nap = milliseconds(1); !HasEnded() && Clock::now() < until;
+         nap = std::min(nap * 2, milliseconds(50))) {
+      std::this_thread::sleep_for(nap);
+    }
+    kill(-pid, SIGKILL);
+    kill(pid, SIGKILL);  // in case the plugin moved the worker out of its group
+    const int status = WaitBlocking(pid);
     CloseFds();
     pid = -1;
     reader = protocol::FrameReader();
     return status;
   }
-  void Kill() {
-    kill(pid, SIGKILL);
-    WaitBlocking(pid);
-    CloseFds();
-    pid = -1;
-    reader = protocol::FrameReader();
-  }
-  // True if the worker is gone without anyone noticing (killed while idle).
-  bool ExitedWhileIdle() {
-    int status = 0;
-    if (waitpid(pid, &status, WNOHANG) != pid) return false;
-    CloseFds();
-    pid = -1;
-    reader = protocol::FrameReader();
-    return true;
-  }
+  void Kill() { Reap(milliseconds(0)); }
 };
 
 // Starts servotune-worker and reads its hello.
@@ -343,7 +331,10 @@ struct WorkerPool::Impl {
                   Clock::time_point deadline, milliseconds timeout, const WorkProgressFn& progress,
                   const WorkCancelledFn& cancelled) {
     Process& p = slot.process;
-    if (p.alive() && p.ExitedWhileIdle()) Log("worker exited while idle; replacing it");
+    if (p.alive() && p.HasEnded()) {
+      Log("worker " + std::to_string(p.pid) + " " + DescribeExit(p.Reap()) +
+          " while idle; replacing it");
+    }
     if (!p.alive()) {
       if (Status st = Respawn(slot); !st.ok()) return {{st, {}}, false};
     }
@@ -399,10 +390,13 @@ struct WorkerPool::Impl {
         return {{st, {}}, false};
       }
 
+      // Looked at before reading, so every frame written before the worker ended is read first.
+      // A worker that ended is noticed even if a child it forked holds its stdout open.
+      const bool ended = p.HasEnded();
       for (;;) {
         auto frame = p.reader.Read(p.from_worker);
-        if (!frame.ok()) {
-          if (!p.reader.at_eof()) {
+        if (!frame.ok() || (ended && !frame->has_value())) {
+          if (!frame.ok() && !p.reader.at_eof()) {
             Log("worker " + std::to_string(p.pid) + ": " + frame.status().message());
             p.Kill();
             return {{Status(StatusCode::kInternal,

@@ -37,8 +37,11 @@ struct WorkerPoolOptions {
 };
 
 struct WorkOutcome {
-  Status status;  // ok; the plugin's error; INTERNAL "plugin 'x' crashed: SIGSEGV (signal 11)";
-                  // DEADLINE_EXCEEDED; CANCELLED
+  // ok; the plugin's error; INTERNAL "plugin 'x' crashed: SIGSEGV (signal 11)" (or "... crashed:
+  // exited with code 3"); DEADLINE_EXCEEDED; CANCELLED. After a cancel the plugin's own answer is
+  // kept if it comes within the grace (normally CANCELLED; its result if it had just finished);
+  // after the timeout the outcome is DEADLINE_EXCEEDED whatever the plugin answers.
+  Status status;
   std::string result;  // result bytes when ok
 };
 

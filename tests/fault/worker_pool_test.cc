@@ -315,6 +315,18 @@ INSTANTIATE_TEST_SUITE_P(
                       CrashCase{v1::TestCrashRequest::EXIT, 3, "exited with code 3"}),
     [](const auto& info) { return std::string(v1::TestCrashRequest::How_Name(info.param.how)); });
 
+TEST(WorkerPool, ACrashIsSeenEvenWhenAForkedChildHoldsThePipes) {
+  auto pool = StartPool(Options(1));
+  ASSERT_NE(pool, nullptr);
+  const auto start = Clock::now();
+  WorkOutcome out =
+      RunOn(*pool, "test_crash", CrashRequest(v1::TestCrashRequest::FORK_AND_SEGFAULT));
+  EXPECT_EQ(out.status.message(), "plugin 'test_crash' crashed: SIGSEGV (signal 11)");
+  // Noticed by waitid on the pool's 20 ms tick, not by an end of stream 30 s later.
+  EXPECT_LT(SecondsSince(start), 2.0);
+  ExpectNoopWorks(*pool);
+}
+
 TEST(WorkerPool, AWorkerKilledWhileIdleIsReplacedWithoutFailingARequest) {
   auto pool = StartPool(Options(1));
   ASSERT_NE(pool, nullptr);

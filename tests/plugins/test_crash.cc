@@ -1,5 +1,7 @@
-// test_crash: takes its worker process down by a segfault, abort() or exit(code), as requested.
+// test_crash: takes its worker process down by a segfault, abort() or exit(code), as requested
+// (optionally leaving a forked child behind).
 #include <sys/resource.h>
+#include <unistd.h>
 
 #include <cstdint>
 #include <cstdlib>
@@ -19,6 +21,13 @@ Status Crash(const v1::TestCrashRequest& request, v1::TestCrashResult*, const pl
   const rlimit no_core{0, 0};
   setrlimit(RLIMIT_CORE, &no_core);
   switch (request.how()) {
+    case v1::TestCrashRequest::FORK_AND_SEGFAULT:
+      // The child keeps copies of the worker's pipe ends: the server must not wait for their EOF.
+      if (fork() == 0) {
+        sleep(30);
+        _exit(0);
+      }
+      [[fallthrough]];
     case v1::TestCrashRequest::SEGFAULT:
       *reinterpret_cast<volatile int*>(null_address) = 1;
       break;
