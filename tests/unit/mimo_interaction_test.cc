@@ -102,6 +102,17 @@ TEST(MimoInteraction, TwoByTwoIsSqrtOfTheCouplingProduct) {
   EXPECT_NEAR(*lambda, std::sqrt(std::abs(p(0, 1) * p(1, 0) / (p(0, 0) * p(1, 1)))), 1e-15);
 }
 
+TEST(MimoInteraction, FrfMatchesThePerMatrixIndex) {
+  for (int n : {2, 3}) {
+    const Eigen::ArrayXd f = Eigen::ArrayXd::LinSpaced(6, 1.0, 6.0);
+    frf::Frf p(f, n, n);
+    for (int k = 0; k < 6; ++k) p.set(k, RandomComplex(n, 100 + k));
+    auto lambda = InteractionIndex(p);
+    ASSERT_TRUE(lambda.ok());
+    for (int k = 0; k < 6; ++k) EXPECT_NEAR((*lambda)[k], *InteractionIndex(p.at(k)), 1e-14);
+  }
+}
+
 TEST(MimoInteraction, PerronRootIsTheSpectralRadiusAndRowsGiveTheSameIndex) {
   const Eigen::MatrixXcd p = RandomComplex(6, 3);
   auto m = InteractionMatrix(p);

@@ -228,6 +228,23 @@ TEST(MimoNyquist, CoupledTwoByTwoWithOneUnstableLocus) {
   EXPECT_TRUE(ok->stable);
 }
 
+TEST(MimoNyquist, SampledDataLoopUpToTheNyquistFrequency) {
+  // L(z) = g / (z - 1), z = e^{j w T}: closed-loop pole z = 1 - g, stable iff 0 < g < 2. The grid
+  // runs up to the Nyquist frequency 1 / (2 T) where L is real.
+  const double t = 1e-3;
+  const Eigen::ArrayXd f = LogGrid(0.01, 0.5 / t, 3000);
+  for (auto [gain, unstable] : {std::pair{1.0, 0}, std::pair{1.9, 0}, std::pair{3.0, 1}}) {
+    frf::Frf loop(f, 1, 1);
+    loop.sample_time_s = t;
+    for (Eigen::Index k = 0; k < f.size(); ++k)
+      loop.values(k, 0) = gain / (std::polar(1.0, 2.0 * kPi * f[k] * t) - 1.0);
+    auto r = NyquistStability(loop);
+    ASSERT_TRUE(r.ok());
+    EXPECT_EQ(r->poles_at_origin, 1);
+    EXPECT_EQ(r->closed_loop_unstable_poles, unstable) << "gain " << gain;
+  }
+}
+
 TEST(MimoLoci, RejectsBadInput) {
   Eigen::ArrayXd f(3);
   f << 1.0, 2.0, 3.0;

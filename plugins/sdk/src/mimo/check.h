@@ -24,6 +24,12 @@ Status CheckSameGrid(const frf::Frf& a, const std::string& a_name, const frf::Fr
 // freq_hz finite, positive, strictly increasing (frf::ValidateGrid; what crossing interpolation
 // in log f needs).
 Status CheckGrid(const Eigen::ArrayXd& freq_hz, const std::string& name);
+// f.at(k) into a preallocated outputs x inputs matrix (no allocation in per-frequency loops).
+inline void MatrixAt(const frf::Frf& f, int k, Eigen::MatrixXcd* m) {
+  for (int o = 0; o < f.outputs; ++o)
+    for (int i = 0; i < f.inputs; ++i) (*m)(o, i) = f.values(k, o * f.inputs + i);
+}
+
 // The field of the matrix at grid point k, "plant.values[17]", and the start of its message,
 // "at 12.5 Hz: ".
 std::string PointField(const std::string& name, int k);

@@ -14,22 +14,38 @@ Status AtPoint(const Status& s, double freq_hz) {
 
 }  // namespace
 
+namespace {
+
+// (7.16) into a preallocated m; returns the first column whose diagonal entry is zero or not
+// finite, or -1.
+Eigen::Index FillInteractionMatrix(const Eigen::MatrixXcd& p, Eigen::MatrixXd* m) {
+  const Eigen::Index n = p.rows();
+  for (Eigen::Index col = 0; col < n; ++col) {
+    const double diagonal = std::abs(p(col, col));
+    if (!(diagonal > 0.0) || !std::isfinite(diagonal)) return col;
+    // (7.16): M_lm = |P_lm / P_mm|, l != m
+    m->col(col) = p.col(col).cwiseAbs() / diagonal;
+    (*m)(col, col) = 0.0;
+  }
+  return -1;
+}
+
+Status ZeroDiagonal(const std::string& name, Eigen::Index col, const std::complex<double>& value) {
+  return InvalidArgument(name + "(" + std::to_string(col) + "," + std::to_string(col) + ")",
+                         "diagonal entry of modulus " + internal::DoubleText(std::abs(value)) +
+                             ": the interaction matrix divides by it");
+}
+
+}  // namespace
+
 StatusOr<Eigen::MatrixXd> InteractionMatrix(const Eigen::MatrixXcd& p, const std::string& name) {
   const Eigen::Index n = p.rows();
   if (n == 0 || p.cols() != n)
     return InvalidArgument(name, "is " + std::to_string(p.rows()) + " x " +
                                      std::to_string(p.cols()) + ", a square matrix is needed");
   Eigen::MatrixXd m(n, n);
-  for (Eigen::Index col = 0; col < n; ++col) {
-    const double diagonal = std::abs(p(col, col));
-    if (!(diagonal > 0.0) || !std::isfinite(diagonal))
-      return InvalidArgument(name + "(" + std::to_string(col) + "," + std::to_string(col) + ")",
-                             "diagonal entry " + internal::DoubleText(diagonal) +
-                                 " in modulus: the interaction matrix divides by it");
-    // (7.16): M_lm = |P_lm / P_mm|, l != m
-    m.col(col) = p.col(col).cwiseAbs() / diagonal;
-    m(col, col) = 0.0;
-  }
+  if (const Eigen::Index bad = FillInteractionMatrix(p, &m); bad >= 0)
+    return ZeroDiagonal(name, bad, p(bad, bad));
   return m;
 }
 
@@ -57,11 +73,23 @@ StatusOr<double> InteractionIndex(const Eigen::MatrixXcd& p, const std::string& 
 
 StatusOr<Eigen::ArrayXd> InteractionIndex(const frf::Frf& plant) {
   if (Status s = internal::CheckSquare(plant, "plant"); !s.ok()) return s;
+  const int n = plant.outputs;
   Eigen::ArrayXd lambda(plant.points());
+  if (n == 1) return Eigen::ArrayXd(Eigen::ArrayXd::Zero(plant.points()));
+  if (n == 2) {
+    // sqrt(|p12 p21| / |p11 p22|) over the whole grid, checked for a zero diagonal afterwards.
+    const Eigen::ArrayXd diagonal = plant.entry(0, 0).abs() * plant.entry(1, 1).abs();
+    lambda = (plant.entry(0, 1).abs() * plant.entry(1, 0).abs() / diagonal).sqrt();
+    if ((diagonal > 0.0).all() && lambda.isFinite().all()) return lambda;
+  }
+  Eigen::MatrixXcd p(n, n);
+  Eigen::MatrixXd m(n, n);
   for (int k = 0; k < plant.points(); ++k) {
-    auto index = InteractionIndex(plant.at(k), internal::PointField("plant", k));
-    if (!index.ok()) return AtPoint(index.status(), plant.freq_hz[k]);
-    lambda[k] = *index;
+    internal::MatrixAt(plant, k, &p);
+    if (const Eigen::Index bad = FillInteractionMatrix(p, &m); bad >= 0)
+      return AtPoint(ZeroDiagonal(internal::PointField("plant", k), bad, p(bad, bad)),
+                     plant.freq_hz[k]);
+    lambda[k] = PerronRoot(m);
   }
   return lambda;
 }

@@ -28,6 +28,34 @@ double Wrap(double angle) { return angle - 2.0 * kPi * std::ceil((angle - kPi) /
 // The member of {angle + 2 pi m} nearest to target.
 double NearestBranch(double angle, double target) { return target + Wrap(angle - target); }
 
+// The eigenvalues of every 2 x 2 matrix of a loop FRF at once (K x 2), as in LoopEigenvalues.
+Eigen::ArrayXXcd EigenvaluesTwoByTwo(const frf::Frf& loop) {
+  const auto a = loop.entry(0, 0), b = loop.entry(0, 1), c = loop.entry(1, 0), d = loop.entry(1, 1);
+  const Eigen::ArrayXcd half_trace = 0.5 * (a + d);
+  const Eigen::ArrayXcd det = a * d - b * c;
+  const Eigen::ArrayXcd root = (half_trace * half_trace - det).sqrt();
+  Eigen::ArrayXXcd z(loop.points(), 2);
+  z.col(0) =
+      ((half_trace.conjugate() * root).real() >= 0.0).select(half_trace + root, half_trace - root);
+  z.col(1) = (z.col(0) == Complex(0.0)).select(Complex(0.0), det / z.col(0));
+  return z;
+}
+
+// The eigenvalues of every matrix of a square loop FRF (K x n), in LoopEigenvalues' order.
+Eigen::ArrayXXcd AllEigenvalues(const frf::Frf& loop) {
+  const int n = loop.outputs;
+  if (n == 1) return loop.values;
+  if (n == 2) return EigenvaluesTwoByTwo(loop);
+  Eigen::ArrayXXcd z(loop.points(), n);
+  Eigen::MatrixXcd m(n, n);
+  Eigen::ComplexEigenSolver<Eigen::MatrixXcd> solver(n);
+  for (int k = 0; k < loop.points(); ++k) {
+    internal::MatrixAt(loop, k, &m);
+    z.row(k) = solver.compute(m, false).eigenvalues().transpose();
+  }
+  return z;
+}
+
 }  // namespace
 
 Eigen::VectorXcd LoopEigenvalues(const Eigen::MatrixXcd& loop) {
@@ -54,14 +82,15 @@ StatusOr<CharacteristicLoci> TrackCharacteristicLoci(const frf::Frf& loop) {
   if (Status s = CheckFinite(loop, "loop"); !s.ok()) return s;
   const int n = loop.outputs;
   const int points = loop.points();
+  const Eigen::ArrayXXcd z = AllEigenvalues(loop);
   CharacteristicLoci loci{loop.freq_hz, Eigen::ArrayXXcd(points, n)};
+  loci.eigenvalues.row(0) = z.row(0);
   const Eigen::ArrayXd log_f = loop.freq_hz.log();
-  Eigen::VectorXcd predicted(n);
+  Eigen::ArrayXcd predicted(n);
   Eigen::MatrixXd cost(n, n);
-  for (int k = 0; k < points; ++k) {
-    const Eigen::VectorXcd z = LoopEigenvalues(loop.at(k));
-    if (k == 0 || n == 1) {
-      loci.eigenvalues.row(k) = z.transpose();
+  for (int k = 1; k < points; ++k) {
+    if (n == 1) {
+      loci.eigenvalues(k, 0) = z(k, 0);
       continue;
     }
     if (k == 1) {
@@ -73,22 +102,30 @@ StatusOr<CharacteristicLoci> TrackCharacteristicLoci(const frf::Frf& loop) {
                    step * (loci.eigenvalues.row(k - 1) - loci.eigenvalues.row(k - 2)))
                       .transpose();
     }
+    if (n == 2) {
+      // Two loci: keep the order or swap, whichever is nearer the prediction.
+      const double keep = std::abs(z(k, 0) - predicted[0]) + std::abs(z(k, 1) - predicted[1]);
+      const double swap = std::abs(z(k, 1) - predicted[0]) + std::abs(z(k, 0) - predicted[1]);
+      loci.eigenvalues.row(k) = keep <= swap ? z.row(k) : z.row(k).reverse().eval();
+      continue;
+    }
     for (int locus = 0; locus < n; ++locus)
-      for (int e = 0; e < n; ++e) cost(locus, e) = std::abs(z[e] - predicted[locus]);
+      for (int e = 0; e < n; ++e) cost(locus, e) = std::abs(z(k, e) - predicted[locus]);
     const std::vector<int> eigenvalue_of_locus = internal::MinimumCostAssignment(cost);
     for (int locus = 0; locus < n; ++locus)
-      loci.eigenvalues(k, locus) = z[eigenvalue_of_locus[locus]];
+      loci.eigenvalues(k, locus) = z(k, eigenvalue_of_locus[locus]);
   }
   return loci;
 }
 
 GridMinimum LociDistanceToCircle(const CharacteristicLoci& loci, Complex centre, double radius) {
   GridMinimum best;
-  for (Eigen::Index i = 0; i < loci.eigenvalues.cols(); ++i)
-    for (Eigen::Index k = 0; k < loci.eigenvalues.rows(); ++k) {
-      const double d = std::abs(loci.eigenvalues(k, i) - centre) - radius;
-      if (d < best.value) best = {d, loci.freq_hz[k], static_cast<int>(k), static_cast<int>(i)};
-    }
+  if (loci.eigenvalues.size() == 0) return best;
+  Eigen::Index k = 0, locus = 0;
+  best.value = (loci.eigenvalues - centre).abs().minCoeff(&k, &locus) - radius;
+  best.freq_hz = loci.freq_hz[k];
+  best.index = static_cast<int>(k);
+  best.channel = static_cast<int>(locus);
   return best;
 }
 
@@ -100,15 +137,8 @@ StatusOr<GridMinimum> MinimumLociDistance(const frf::Frf& loop, Complex centre, 
   if (Status s = internal::CheckSquare(loop, "loop"); !s.ok()) return s;
   if (!std::isfinite(radius) || radius < 0.0)
     return InvalidArgument("radius", internal::DoubleText(radius) + " is not a finite radius >= 0");
-  GridMinimum best;
-  for (int k = 0; k < loop.points(); ++k) {
-    const Eigen::VectorXcd z = LoopEigenvalues(loop.at(k));
-    for (int e = 0; e < z.size(); ++e) {
-      const double d = std::abs(z[e] - centre) - radius;
-      if (d < best.value) best = {d, loop.freq_hz[k], k, e};
-    }
-  }
-  return best;
+  return LociDistanceToCircle(CharacteristicLoci{loop.freq_hz, AllEigenvalues(loop)}, centre,
+                              radius);
 }
 
 StatusOr<NyquistResult> NyquistStability(const frf::Frf& loop, const NyquistOptions& options) {
@@ -141,8 +171,23 @@ StatusOr<NyquistResult> NyquistStability(const frf::Frf& loop, const NyquistOpti
   double phase_change = 0.0;
   double previous_arg = 0.0;
   double first_arg = 0.0;
+  Eigen::ArrayXcd return_difference(points);
+  if (n == 1) {
+    return_difference = 1.0 + loop.values.col(0);
+  } else if (n == 2) {
+    return_difference =
+        (1.0 + loop.entry(0, 0)) * (1.0 + loop.entry(1, 1)) - loop.entry(0, 1) * loop.entry(1, 0);
+  } else {
+    Eigen::MatrixXcd m(n, n);
+    Eigen::PartialPivLU<Eigen::MatrixXcd> lu(n);
+    for (int k = 0; k < points; ++k) {
+      internal::MatrixAt(loop, k, &m);
+      m += identity;
+      return_difference[k] = lu.compute(m).determinant();
+    }
+  }
   for (int k = 0; k < points; ++k) {
-    const Complex d = (identity + loop.at(k)).determinant();
+    const Complex d = return_difference[k];
     const double magnitude = std::abs(d);
     if (magnitude < result.min_return_difference.value)
       result.min_return_difference = {magnitude, loop.freq_hz[k], k, -1};

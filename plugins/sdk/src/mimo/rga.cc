@@ -27,14 +27,32 @@ StatusOr<Eigen::MatrixXcd> RelativeGainArray(const Eigen::MatrixXcd& g, const st
 
 StatusOr<frf::Frf> RelativeGainArray(const frf::Frf& plant) {
   if (Status s = internal::CheckSquare(plant, "plant"); !s.ok()) return s;
+  const int n = plant.outputs;
   frf::Frf rga = plant;
   rga.name = plant.name.empty() ? "rga" : "rga(" + plant.name + ")";
+  rga.coherence.resize(0, 0);
+  if (n == 2) {
+    // lambda_11 = p11 p22 / det = 1 / (1 - p12 p21 / (p11 p22)), lambda_12 = 1 - lambda_11, over
+    // the whole grid; a (near-)singular point falls through to the LU path for its message.
+    const auto p11 = plant.entry(0, 0), p12 = plant.entry(0, 1);
+    const auto p21 = plant.entry(1, 0), p22 = plant.entry(1, 1);
+    const Eigen::ArrayXcd diagonal = p11 * p22;
+    const Eigen::ArrayXcd det = diagonal - p12 * p21;
+    const Eigen::ArrayXd scale = diagonal.abs() + (p12 * p21).abs();
+    if ((det.abs() > kSingularRcond * scale).all()) {
+      rga.entry(0, 0) = diagonal / det;
+      rga.entry(1, 1) = rga.entry(0, 0);
+      rga.entry(0, 1) = 1.0 - rga.entry(0, 0);
+      rga.entry(1, 0) = rga.entry(0, 1);
+      return rga;
+    }
+  }
   for (int k = 0; k < plant.points(); ++k) {
-    auto lambda = RelativeGainArray(plant.at(k), internal::PointField("plant", k));
+    auto lambda = RelativeGainArray(plant.at(k), "plant");
     if (!lambda.ok())
       return Status(lambda.status().code(),
                     internal::AtHz(plant.freq_hz[k]) + lambda.status().message(),
-                    lambda.status().field());
+                    internal::PointField("plant", k));
     rga.set(k, *lambda);
   }
   return rga;
