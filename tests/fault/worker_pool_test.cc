@@ -105,6 +105,20 @@ TEST(WorkerPool, NoopRoundTrip) {
   EXPECT_EQ(pool->busy(), 0);
 }
 
+TEST(WorkerPool, APluginWritingToStdoutOrReadingStdinDoesNotCorruptTheProtocol) {
+  auto pool = StartPool(Options());
+  ASSERT_NE(pool, nullptr);
+  v1::TestNoopPayload payload;
+  payload.set_data("hello");
+  payload.set_print_to_stdout(true);
+  const std::string request = payload.SerializeAsString();
+  for (int i = 0; i < 3; ++i) {
+    WorkOutcome out = RunOn(*pool, "test_noop", request);
+    ASSERT_TRUE(out.status.ok()) << out.status.ToString();
+    EXPECT_EQ(out.result, request);
+  }
+}
+
 TEST(WorkerPool, TwentyMegabytePayloadRoundTripsByteExact) {
   auto pool = StartPool(Options());
   ASSERT_NE(pool, nullptr);
