@@ -201,12 +201,15 @@ TEST(FrfProto, RejectsBadSizesNamingTheProtoField) {
   ExpectInvalid(FromProto(proto).status(), "outputs", "0, expected >= 1");
 
   proto = SampleProto(4, 1, 3);
-  proto.set_inputs(4000000000u);  // would overflow outputs*inputs*points in 32 bits
-  ExpectInvalid(FromProto(proto).status(), "inputs", "expected >= 1");
+  proto.set_outputs(4000000000u);  // outputs*inputs*points overflows 32 bits
+  ExpectInvalid(
+      FromProto(proto).status(), "re",
+      "12 values, expected 4 points x 4000000000 outputs x 3 inputs (more than 2^31 - 1)");
 
   proto = SampleProto(4, 1, 3);
   proto.set_inputs(2000000000u);
-  ExpectInvalid(FromProto(proto).status(), "re", "12 values, expected 8000000000");
+  ExpectInvalid(FromProto(proto).status(), "re",
+                "expected 4 points x 1 outputs x 2000000000 inputs (more than 2^31 - 1)");
 
   proto = SampleProto(0, 1, 1);
   ExpectInvalid(FromProto(proto).status(), "freq_hz", "empty grid");

@@ -14,35 +14,35 @@ using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eig
 using ConstRowMajorMap = Eigen::Map<const RowMajorMatrix>;
 using RowMajorMap = Eigen::Map<RowMajorMatrix>;
 
-// "re: 11 values, expected 12 = 4 points x 1 outputs x 3 inputs"
+// "re: 11 values, expected 12 = 4 points x 1 outputs x 3 inputs". expected is 0 when the product
+// does not fit in a repeated field (more than 2^31 - 1 values).
 Status CheckSize(const char* field, int actual, std::uint64_t expected, int points,
                  std::uint32_t outputs, std::uint32_t inputs, bool may_be_empty) {
-  if (static_cast<std::uint64_t>(actual) == expected || (may_be_empty && actual == 0))
+  if ((expected > 0 && static_cast<std::uint64_t>(actual) == expected) ||
+      (may_be_empty && actual == 0))
     return Status::Ok();
-  return InvalidArgument(
-      field, std::to_string(actual) + " values, expected " + (may_be_empty ? "0 or " : "") +
-                 std::to_string(expected) + " = " + std::to_string(points) + " points x " +
-                 std::to_string(outputs) + " outputs x " + std::to_string(inputs) + " inputs");
+  const std::string product = std::to_string(points) + " points x " + std::to_string(outputs) +
+                              " outputs x " + std::to_string(inputs) + " inputs";
+  return InvalidArgument(field, std::to_string(actual) + " values, expected " +
+                                    (may_be_empty ? "0 or " : "") +
+                                    (expected > 0 ? std::to_string(expected) + " = " + product
+                                                  : product + " (more than 2^31 - 1)"));
 }
 
 }  // namespace
 
 StatusOr<Frf> FromProto(const servotune::v1::FrequencyResponse& proto) {
-  constexpr std::uint32_t kMaxSide = std::numeric_limits<int>::max();
-  if (proto.outputs() < 1 || proto.outputs() > kMaxSide)
-    return InvalidArgument("outputs", std::to_string(proto.outputs()) + ", expected >= 1");
-  if (proto.inputs() < 1 || proto.inputs() > kMaxSide)
-    return InvalidArgument("inputs", std::to_string(proto.inputs()) + ", expected >= 1");
+  if (proto.outputs() < 1) return InvalidArgument("outputs", "0, expected >= 1");
+  if (proto.inputs() < 1) return InvalidArgument("inputs", "0, expected >= 1");
   const int points = proto.freq_hz_size();
   if (points == 0) return InvalidArgument("freq_hz", "empty grid (at least one point needed)");
-  // outputs*inputs < 2^62; compared with re_size() < 2^31 before multiplying by points, so the
-  // product below cannot overflow.
+  // K * outputs * inputs in 64 bits: outputs * inputs < 2^64 cannot overflow; the product with K
+  // is formed only when outputs * inputs < 2^31 (so it stays below 2^62).
+  constexpr std::uint64_t kMaxValues = std::numeric_limits<int>::max();
   const std::uint64_t columns = std::uint64_t{proto.outputs()} * proto.inputs();
-  std::uint64_t expected = 0;
-  if (columns <= static_cast<std::uint64_t>(std::numeric_limits<int>::max()))
+  std::uint64_t expected = 0;  // 0: more than a repeated field holds
+  if (columns <= kMaxValues && columns * static_cast<std::uint64_t>(points) <= kMaxValues)
     expected = columns * static_cast<std::uint64_t>(points);
-  else
-    expected = std::numeric_limits<std::uint64_t>::max();
   const auto check = [&](const char* field, int actual, bool may_be_empty) {
     return CheckSize(field, actual, expected, points, proto.outputs(), proto.inputs(),
                      may_be_empty);

@@ -8,7 +8,7 @@
 
 namespace servotune::frf::internal {
 
-// Appends the shortest round-trip text of x to *out. Returns the number of characters written.
+// Appends the shortest round-trip text of x to *out.
 inline void AppendDouble(double x, std::string* out) {
   if (std::isnan(x)) {
     *out += "NaN";
