@@ -1,7 +1,7 @@
 // The job store (DESIGN.md §6): every accepted request and its outcome, in SQLite (WAL mode).
-// A request is written before it is acknowledged; a result is written before it is published. After a
-// crash the server resumes every request that is accepted or running, and publishes every finished
-// result not yet marked published.
+// A request is written before it is acknowledged; a result is written before it is published. After
+// a crash the server resumes every request that is accepted or running, and publishes every
+// finished result not yet marked published.
 #pragma once
 
 #include <cstdint>
@@ -23,28 +23,28 @@ struct JobRecord {
   std::string client_id;
   std::string plugin;
   std::string payload_type;
-  std::string payload;             // protobuf bytes
-  int64_t deadline_unix_ms = 0;    // 0 = none
+  std::string payload;           // protobuf bytes
+  int64_t deadline_unix_ms = 0;  // 0 = none
   int32_t priority = 0;
   std::string machine_id;
   // Outcome.
   JobState state = JobState::kAccepted;
-  int32_t error_code = 0;          // servotune.v1.Status.Code when failed/rejected/cancelled
+  int32_t error_code = 0;  // servotune.v1.Status.Code when failed/rejected/cancelled
   std::string message;
   std::string field;
   std::string result_type;
-  std::string result;              // protobuf bytes when done
-  bool published = false;          // result (or final status) published on the bus
-  int32_t attempts = 0;            // times it was started (a resume after a crash adds one)
+  std::string result;      // protobuf bytes when done
+  bool published = false;  // result (or final status) published on the bus
+  int32_t attempts = 0;    // times it was started (a resume after a crash adds one)
   int64_t accepted_unix_ms = 0;
   int64_t finished_unix_ms = 0;
 };
 
 struct JobStoreOptions {
   // The store always runs in WAL mode with a 5 s busy timeout.
-  // FULL: fsync on every commit (survives power loss). NORMAL: WAL without fsync per commit (survives a
-  // process crash or kill -9, which is what the server guarantees by default, but a power loss or
-  // kernel panic may lose the last commits).
+  // FULL: fsync on every commit (survives power loss). NORMAL: WAL without fsync per commit
+  // (survives a process crash or kill -9, which is what the server guarantees by default, but a
+  // power loss or kernel panic may lose the last commits).
   bool synchronous_full = false;
 };
 
