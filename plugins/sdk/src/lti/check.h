@@ -2,6 +2,7 @@
 // value, e.g. "notch.zeta_den: -0.1 is negative".
 #pragma once
 
+#include <Eigen/Dense>
 #include <charconv>
 #include <cmath>
 #include <string>
@@ -52,6 +53,14 @@ inline Status CheckBelowNyquist(const std::string& field, double freq_hz, double
     return InvalidArgument(field, Num(freq_hz) + " Hz is not below the Nyquist frequency " +
                                       Num(nyquist_hz) + " Hz of sample_time_s " +
                                       Num(sample_time_s));
+  return {};
+}
+
+// Every f of an evaluation grid finite and >= 0 [Hz]; the error names "freq_hz[k]".
+inline Status CheckGrid(const Eigen::ArrayXd& freq_hz) {
+  for (Eigen::Index k = 0; k < freq_hz.size(); ++k)
+    if (!(std::isfinite(freq_hz[k]) && freq_hz[k] >= 0.0))
+      return CheckNonNegative("freq_hz[" + std::to_string(k) + "]", freq_hz[k]);
   return {};
 }
 

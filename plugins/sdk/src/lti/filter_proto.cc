@@ -27,12 +27,14 @@ Status AssembleFilterProto(const std::string& family, const FilterParameters& pa
                            const ContinuousTf& continuous, const Eigen::ArrayXcd& continuous_frf,
                            const BiquadCascade* discrete, const Eigen::ArrayXd& freq_hz,
                            v1::Filter* proto) {
+  if (Status s = internal::CheckGrid(freq_hz); !s.ok()) return s;
   for (Eigen::Index k = 0; k < freq_hz.size(); ++k) {
-    const std::string field = "freq_hz[" + std::to_string(k) + "]";
-    if (Status s = internal::CheckPositive(field, freq_hz[k]); !s.ok()) return s;
+    if (freq_hz[k] == 0.0)
+      return internal::CheckPositive("freq_hz[" + std::to_string(k) + "]", freq_hz[k]);
     if (k > 0 && !(freq_hz[k] > freq_hz[k - 1]))
       return InvalidArgument(
-          field, Num(freq_hz[k]) + " is not greater than the previous " + Num(freq_hz[k - 1]));
+          "freq_hz[" + std::to_string(k) + "]",
+          Num(freq_hz[k]) + " is not greater than the previous " + Num(freq_hz[k - 1]));
   }
   proto->Clear();
   v1::ContinuousFilter* c = proto->mutable_continuous();

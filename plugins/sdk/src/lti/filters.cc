@@ -56,20 +56,24 @@ ContinuousTf SecondOrder(double b2, double b1, double b0, double a2, double a1, 
   return tf;
 }
 
-// The grid at s = j 2 pi f (sample_time_s = 0), or at the Tustin-equivalent frequency of a
-// realisation pre-warped at prewarp_hz, as the values s takes there (j Omega').
-StatusOr<Eigen::ArrayXcd> LaplaceVariable(const Eigen::ArrayXd& freq_hz, double sample_time_s,
+// The angular frequency Omega [rad/s] at which to evaluate the continuous form, s = j Omega: the
+// grid itself (sample_time_s = 0), or the Tustin-equivalent frequency of a realisation pre-warped
+// at prewarp_hz, where the continuous form takes the discrete filter's value.
+StatusOr<Eigen::ArrayXd> AngularFrequency(const Eigen::ArrayXd& freq_hz, double sample_time_s,
                                           double prewarp_hz) {
-  for (Eigen::Index k = 0; k < freq_hz.size(); ++k)
-    if (Status s = CheckNonNegative("freq_hz[" + std::to_string(k) + "]", freq_hz[k]); !s.ok())
-      return s;
-  Eigen::ArrayXd f = freq_hz;
-  if (sample_time_s != 0.0) {
-    StatusOr<double> c = TustinConstant(sample_time_s, prewarp_hz);
-    if (!c.ok()) return c.status();
-    f = TustinEquivalentFrequencyHz(freq_hz, sample_time_s, *c);
-  }
-  return Eigen::ArrayXcd((kTwoPi * f).cast<Complex>() * Complex(0.0, 1.0));
+  if (Status s = internal::CheckGrid(freq_hz); !s.ok()) return s;
+  if (sample_time_s == 0.0) return Eigen::ArrayXd(kTwoPi * freq_hz);
+  StatusOr<double> c = TustinConstant(sample_time_s, prewarp_hz);
+  if (!c.ok()) return c.status();
+  return Eigen::ArrayXd(kTwoPi * TustinEquivalentFrequencyHz(freq_hz, sample_time_s, *c));
+}
+
+// re + j im as a complex array.
+Eigen::ArrayXcd MakeComplex(const Eigen::ArrayXd& re, const Eigen::ArrayXd& im) {
+  Eigen::ArrayXcd z(re.size());
+  z.real() = re;
+  z.imag() = im;
+  return z;
 }
 
 }  // namespace
@@ -118,13 +122,15 @@ StatusOr<PeakFilter::Bases> PeakFilter::AffineBases(double frequency_hz,
   if (sample_time_s != 0.0)
     if (Status s = CheckDiscrete(sample_time_s, {{"frequency_hz", frequency_hz}}); !s.ok())
       return s;
-  StatusOr<Eigen::ArrayXcd> s = LaplaceVariable(freq_hz, sample_time_s, frequency_hz);
-  if (!s.ok()) return s.status();
+  StatusOr<Eigen::ArrayXd> omega = AngularFrequency(freq_hz, sample_time_s, frequency_hz);
+  if (!omega.ok()) return omega.status();
   const double w = kTwoPi * frequency_hz;
-  // (7.1): F_n(s, rho) = (s^2 + w^2) + rho (2 w s), F_d(s, eta) = (s^2 + w^2) + eta (2 w s).
+  // (7.1): F_n(s, rho) = (s^2 + w^2) + rho (2 w s), F_d(s, eta) = (s^2 + w^2) + eta (2 w s), at
+  // s = j Omega: (w^2 - Omega^2) + rho j 2 w Omega.
+  const Eigen::ArrayXd zero = Eigen::ArrayXd::Zero(freq_hz.size());
   Bases bases;
-  bases.numerator.offset = s->square() + w * w;
-  bases.numerator.slope = 2.0 * w * *s;
+  bases.numerator.offset = MakeComplex(w * w - omega->square(), zero);
+  bases.numerator.slope = MakeComplex(zero, 2.0 * w * *omega);
   bases.denominator = bases.numerator;
   return bases;
 }
@@ -178,20 +184,39 @@ bool Active(const ResonantTerm& t) { return t.rho1 != 0.0 || t.rho2 != 0.0; }
 StatusOr<std::vector<ResonantFilter::Basis>> ResonantFilter::Bases(const Eigen::ArrayXd& freq_hz,
                                                                    double sample_time_s) const {
   if (Status s = Validate(); !s.ok()) return s;
-  if (sample_time_s != 0.0)
+  if (Status s = internal::CheckGrid(freq_hz); !s.ok()) return s;
+  const bool discrete = sample_time_s != 0.0;
+  if (discrete)
     if (Status s = internal::CheckSampleTime("sample_time_s", sample_time_s); !s.ok()) return s;
+  // s = j Omega with Omega = 2 pi f (continuous) or, as implemented, the Tustin-equivalent
+  // Omega_i = c_i tan(pi f T_s) of each term, c_i = w_i / tan(w_i T_s / 2): the tangent is common.
+  const Eigen::ArrayXd common =
+      discrete ? Eigen::ArrayXd((std::numbers::pi * sample_time_s * freq_hz).tan())
+               : Eigen::ArrayXd(kTwoPi * freq_hz);
   std::vector<Basis> bases;
   for (size_t i = 0; i < terms.size(); ++i) {
     const ResonantTerm& t = terms[i];
-    if (sample_time_s != 0.0)
+    double scale = 1.0;
+    if (discrete) {
       if (Status s = CheckBelowNyquist(TermField(i, "frequency_hz"), t.frequency_hz, sample_time_s);
           !s.ok())
         return s;
-    StatusOr<Eigen::ArrayXcd> s = LaplaceVariable(freq_hz, sample_time_s, t.frequency_hz);
-    if (!s.ok()) return s.status();
+      StatusOr<double> c = TustinConstant(sample_time_s, t.frequency_hz);
+      if (!c.ok()) return c.status();
+      scale = *c;
+    }
+    // At s = j Omega the common denominator is d = (w^2 - Omega^2) + j 2 zeta w Omega; in real
+    // arithmetic, one pass and no temporaries: b1 = j Im(d) / d, b2 = w^2 / d.
     const double w = kTwoPi * t.frequency_hz;
-    const Eigen::ArrayXcd den = s->square() + 2.0 * t.zeta * w * *s + w * w;
-    bases.push_back({2.0 * t.zeta * w * *s / den, w * w / den});
+    Basis basis{Eigen::ArrayXcd(freq_hz.size()), Eigen::ArrayXcd(freq_hz.size())};
+    for (Eigen::Index k = 0; k < freq_hz.size(); ++k) {
+      const double omega = scale * common[k];
+      const double d_re = w * w - omega * omega, d_im = 2.0 * t.zeta * w * omega;
+      const double inv = 1.0 / (d_re * d_re + d_im * d_im);
+      basis.rho1[k] = Complex(d_im * d_im * inv, d_im * d_re * inv);
+      basis.rho2[k] = Complex(w * w * d_re * inv, -w * w * d_im * inv);
+    }
+    bases.push_back(std::move(basis));
   }
   return bases;
 }

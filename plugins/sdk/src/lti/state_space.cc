@@ -184,10 +184,7 @@ StatusOr<StateSpace> Lift(const StateSpace& discrete, int n) {
 
 StatusOr<frf::Frf> FrequencyResponse(const StateSpace& model, const Eigen::ArrayXd& freq_hz) {
   if (Status s = model.Validate("model"); !s.ok()) return s;
-  for (Eigen::Index k = 0; k < freq_hz.size(); ++k)
-    if (Status s = internal::CheckNonNegative("freq_hz[" + std::to_string(k) + "]", freq_hz[k]);
-        !s.ok())
-      return s;
+  if (Status s = internal::CheckGrid(freq_hz); !s.ok()) return s;
   const Eigen::Index n = model.states();
   frf::Frf out(freq_hz, model.outputs(), model.inputs());
   out.sample_time_s = model.sample_time_s;
