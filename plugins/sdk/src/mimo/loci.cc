@@ -22,6 +22,10 @@ Status CheckFinite(const frf::Frf& loop, const std::string& name) {
   return Status::Ok();
 }
 
+// |z| as sqrt(re^2 + im^2): std::abs goes through hypot, several times slower, and the loci are
+// far from overflow.
+double Modulus(Complex z) { return std::sqrt(std::norm(z)); }
+
 // The angle in (-pi, pi].
 double Wrap(double angle) { return angle - 2.0 * kPi * std::ceil((angle - kPi) / (2.0 * kPi)); }
 
@@ -104,13 +108,13 @@ StatusOr<CharacteristicLoci> TrackCharacteristicLoci(const frf::Frf& loop) {
     }
     if (n == 2) {
       // Two loci: keep the order or swap, whichever is nearer the prediction.
-      const double keep = std::abs(z(k, 0) - predicted[0]) + std::abs(z(k, 1) - predicted[1]);
-      const double swap = std::abs(z(k, 1) - predicted[0]) + std::abs(z(k, 0) - predicted[1]);
+      const double keep = Modulus(z(k, 0) - predicted[0]) + Modulus(z(k, 1) - predicted[1]);
+      const double swap = Modulus(z(k, 1) - predicted[0]) + Modulus(z(k, 0) - predicted[1]);
       loci.eigenvalues.row(k) = keep <= swap ? z.row(k) : z.row(k).reverse().eval();
       continue;
     }
     for (int locus = 0; locus < n; ++locus)
-      for (int e = 0; e < n; ++e) cost(locus, e) = std::abs(z(k, e) - predicted[locus]);
+      for (int e = 0; e < n; ++e) cost(locus, e) = Modulus(z(k, e) - predicted[locus]);
     const std::vector<int> eigenvalue_of_locus = internal::MinimumCostAssignment(cost);
     for (int locus = 0; locus < n; ++locus)
       loci.eigenvalues(k, locus) = z(k, eigenvalue_of_locus[locus]);
@@ -122,7 +126,7 @@ GridMinimum LociDistanceToCircle(const CharacteristicLoci& loci, Complex centre,
   GridMinimum best;
   if (loci.eigenvalues.size() == 0) return best;
   Eigen::Index k = 0, locus = 0;
-  best.value = (loci.eigenvalues - centre).abs().minCoeff(&k, &locus) - radius;
+  best.value = std::sqrt((loci.eigenvalues - centre).abs2().minCoeff(&k, &locus)) - radius;
   best.freq_hz = loci.freq_hz[k];
   best.index = static_cast<int>(k);
   best.channel = static_cast<int>(locus);
