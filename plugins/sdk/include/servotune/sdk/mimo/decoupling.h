@@ -1,7 +1,7 @@
 // Static real decoupling (M 1.2.2, B Prop. 6) and the SVD directions of an FRF (B Def. 4).
 //
-// ALIGN (Kouvaritakis; Maciejowski 1989 §4.3, the step B uses): the real matrix closest to a
-// complex one when every column may first be turned by its own phase,
+// ALIGN (Kouvaritakis; the step B takes from Maciejowski 1989, Sect. 4.3): the real matrix closest
+// to a complex one when every column may first be turned by its own phase,
 //   min over real K, theta of sum_i || z_i e^{j theta_i} - k_i ||^2,
 // solved column by column in closed form. With z = x + j y and W = [x  y] (n x 2 real),
 // Re(z e^{j theta}) = W [cos theta; -sin theta], whose norm is largest along the first right
@@ -54,7 +54,7 @@ struct StaticDecoupling {
   Eigen::MatrixXd t_u;                 // input decoupling, n_in x r
   Eigen::MatrixXd t_y;                 // output decoupling, r x n_out
   Eigen::VectorXd singular_values;     // of the matrix decomposed (G0, or P(j w0) for the B form)
-  Eigen::MatrixXd real_approximation;  // G0 = ALIGN(P(j w0))
+  Eigen::MatrixXd real_approximation;  // G0 = Align(P(j w0), AlignPhase::kCommon).matrix
   Eigen::MatrixXcd decoupled;          // T_y P(j w0) T_u, near diagonal when decoupling works
 };
 
