@@ -7,7 +7,8 @@
 //   ContinuousTf Continuous() const;              valid parameters only
 //   StatusOr<BiquadCascade> Discrete(double T_s) const;  also checks T_s > 0 and f < Nyquist
 //   double PrewarpHz() const;
-//   Eigen::ArrayXcd Evaluate(const Eigen::ArrayXd& freq_hz) const;   continuous, at s = j 2 pi f
+//   Eigen::ArrayXcd Evaluate(const Eigen::ArrayXd& freq_hz) const;   continuous, at s = j 2 pi f;
+//                                                                     valid parameters only
 //   std::vector<std::pair<std::string, double>> Parameters() const;  for the proto ContinuousFilter
 //   static constexpr const char* kFamily;
 //
