@@ -132,7 +132,7 @@ struct Dispatcher::Impl {
   WorkerPool* pool;
   DesignPublisher* publisher;
 
-  std::mutex store_mutex;  // one JobStore call at a time
+  // JobStore is thread-safe (one call at a time inside).
 
   mutable std::mutex mutex;  // guards what follows
   std::condition_variable work_ready;
@@ -225,11 +225,7 @@ struct Dispatcher::Impl {
     s.progress = state == DesignState::kDone ? 1.0 : -1.0;
     s.attempt = r.attempts;
     Publish(s);
-    Status marked;
-    {
-      std::lock_guard lock(store_mutex);
-      marked = store->MarkPublished(r.request_id);
-    }
+    const Status marked = store->MarkPublished(r.request_id);
     if (!marked.ok()) {
       log::Error("mark_published_failed",
                  {{"request_id", r.request_id}, {"error", marked.ToString()}});
@@ -295,10 +291,7 @@ struct Dispatcher::Impl {
     if (!envelope.ok()) {
       // A known request_id is a duplicate whatever its envelope now says.
       StatusOr<std::optional<JobRecord>> known = Status::Ok();
-      if (!id.empty()) {
-        std::lock_guard lock(store_mutex);
-        known = store->Get(id);
-      }
+      if (!id.empty()) known = store->Get(id);
       if (known.ok() && known->has_value()) {
         AnswerDuplicate(**known, sent_unix_ms);
       } else {
@@ -317,11 +310,7 @@ struct Dispatcher::Impl {
     record.priority = request.priority;
     record.machine_id = request.machine_id;
     record.accepted_unix_ms = bus::NowUnixMs();
-    StatusOr<JobStore::AcceptOutcome> accepted = Status::Ok();
-    {
-      std::lock_guard lock(store_mutex);
-      accepted = store->Accept(record);
-    }
+    StatusOr<JobStore::AcceptOutcome> accepted = store->Accept(record);
     if (!accepted.ok()) {
       log::Error("accept_failed", {{"request_id", id}, {"error", accepted.status().ToString()}});
       Reject(id, {StatusCode::kInternal, "job store: " + accepted.status().message()});
@@ -383,11 +372,7 @@ struct Dispatcher::Impl {
       Finish(queued_job.get(), {StatusCode::kCancelled, reason}, {});
       return;
     }
-    StatusOr<std::optional<JobRecord>> known = Status::Ok();
-    {
-      std::lock_guard lock(store_mutex);
-      known = store->Get(c.request_id);
-    }
+    StatusOr<std::optional<JobRecord>> known = store->Get(c.request_id);
     if (known.ok() && known->has_value() && IsFinished((*known)->state)) {
       log::Info("cancel_after_finish", {{"request_id", c.request_id}});
       PublishFinished(**known);  // tell the canceller how it ended
@@ -438,11 +423,7 @@ struct Dispatcher::Impl {
              {});
       return;
     }
-    Status marked;
-    {
-      std::lock_guard lock(store_mutex);
-      marked = store->MarkRunning(id);
-    }
+    const Status marked = store->MarkRunning(id);
     if (!marked.ok()) {
       log::Error("mark_running_failed", {{"request_id", id}, {"error", marked.ToString()}});
       Finish(job.get(), {StatusCode::kInternal, "job store: " + marked.message()}, {});
@@ -519,12 +500,8 @@ struct Dispatcher::Impl {
     r.result_type = status.ok() && plugin ? plugin->result_type : std::string();
     r.result = std::move(result);
     r.finished_unix_ms = bus::NowUnixMs();
-    Status stored;
-    {
-      std::lock_guard lock(store_mutex);
-      stored = store->Finish(r.request_id, r.state, r.error_code, r.message, r.field, r.result_type,
-                             r.result);
-    }
+    const Status stored = store->Finish(r.request_id, r.state, r.error_code, r.message, r.field,
+                                        r.result_type, r.result);
     if (!stored.ok()) {
       // Nothing is published that is not stored: the client learns the store failed instead.
       log::Error("finish_failed", {{"request_id", r.request_id}, {"error", stored.ToString()}});
@@ -602,13 +579,8 @@ Dispatcher::~Dispatcher() { Stop(); }
 
 Status Dispatcher::Start() {
   Impl& d = *impl_;
-  StatusOr<std::vector<JobRecord>> unpublished = Status::Ok();
-  StatusOr<std::vector<JobRecord>> unfinished = Status::Ok();
-  {
-    std::lock_guard lock(d.store_mutex);
-    unpublished = d.store->Unpublished();
-    unfinished = d.store->Unfinished();
-  }
+  StatusOr<std::vector<JobRecord>> unpublished = d.store->Unpublished();
+  StatusOr<std::vector<JobRecord>> unfinished = d.store->Unfinished();
   if (!unpublished.ok()) return unpublished.status();
   if (!unfinished.ok()) return unfinished.status();
   for (const JobRecord& r : *unpublished) {

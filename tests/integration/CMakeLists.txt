@@ -16,3 +16,19 @@ if(TARGET servotune_plugin_analysis)
   list(APPEND SERVOTUNE_INTEGRATION_DEPS servotune_plugin_analysis)
 endif()
 add_dependencies(bus_integration_test ${SERVOTUNE_INTEGRATION_DEPS})
+
+# The dispatcher against a real job store and worker pool (no bus).
+servotune_test(${CMAKE_CURRENT_SOURCE_DIR}/dispatcher_test.cc
+  servotune_integration_harness servotune_daemon)
+target_include_directories(dispatcher_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+add_dependencies(dispatcher_test servotune-worker servotune_plugin_test_sleep servotune_plugin_test_noop)
+
+# bus_bench: round trip next to ddsperf, throughput, 7 MB requests against a real servotuned (not run
+# by ctest; see its header).
+if(SERVOTUNE_BENCH)
+  add_executable(bus_bench bus_bench.cc)
+  target_compile_options(bus_bench PRIVATE ${SERVOTUNE_WARNINGS})
+  target_link_libraries(bus_bench PRIVATE servotune_integration_harness servotune_bus)
+  target_compile_definitions(bus_bench PRIVATE SERVOTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(bus_bench ${SERVOTUNE_INTEGRATION_DEPS})
+endif()
