@@ -224,13 +224,14 @@ struct Dispatcher::Impl {
     s.field = r.field;
     s.progress = state == DesignState::kDone ? 1.0 : -1.0;
     s.attempt = r.attempts;
+    Retain(
+        r.request_id);  // before the status goes out: a duplicate seen after it finds it retained
     Publish(s);
     const Status marked = store->MarkPublished(r.request_id);
     if (!marked.ok()) {
       log::Error("mark_published_failed",
                  {{"request_id", r.request_id}, {"error", marked.ToString()}});
     }
-    Retain(r.request_id);
   }
 
   // --- requests
