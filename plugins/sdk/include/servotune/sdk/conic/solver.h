@@ -44,7 +44,7 @@ struct Solution {
 
   // kInfeasible: z_linear/z_cones above hold a Farkas certificate y >= 0 (in the dual cone) with
   //   G_all' y = 0 and h_all' y < 0 (here h_all' y = -1 after normalisation).
-  // kUnbounded: certificate_x is a direction d with c'd = -1 and G d <= 0, (-g'd, Re A d, Im A d)
+  // kUnbounded: certificate_x is a direction d with c'd = -1 and G d <= 0, (g'd, Re A d, Im A d)
   //   in Q^3 for every cone (so x + s d stays feasible for s >= 0 and c'x -> -inf).
   Eigen::VectorXd certificate_x;
 };
