@@ -30,24 +30,22 @@ StatusOr<std::unique_ptr<BusAdapter>> BusAdapter::Open(const bus::BusOptions& op
   if (!p.ok()) return p.status();
   b.participant = std::move(*p);
   const bus::Participant& pp = *b.participant;
-#define SERVOTUNE_OPEN(var, expr)         \
-  {                                       \
-    auto made = (expr);                   \
-    if (!made.ok()) return made.status(); \
-    var = std::move(*made);               \
-  }
-  SERVOTUNE_OPEN(b.request_topic, bus::Topic<bus::DesignRequest>::Create(pp));
-  SERVOTUNE_OPEN(b.status_topic, bus::Topic<bus::DesignStatus>::Create(pp));
-  SERVOTUNE_OPEN(b.result_topic, bus::Topic<bus::DesignResult>::Create(pp));
-  SERVOTUNE_OPEN(b.cancel_topic, bus::Topic<bus::CancelRequest>::Create(pp));
-  SERVOTUNE_OPEN(b.server_topic, bus::Topic<bus::ServerStatus>::Create(pp));
-  SERVOTUNE_OPEN(b.request_reader, bus::Reader<bus::DesignRequest>::Create(pp, b.request_topic));
-  SERVOTUNE_OPEN(b.cancel_reader, bus::Reader<bus::CancelRequest>::Create(pp, b.cancel_topic));
-  SERVOTUNE_OPEN(b.status_writer, bus::Writer<bus::DesignStatus>::Create(pp, b.status_topic));
-  SERVOTUNE_OPEN(b.result_writer, bus::Writer<bus::DesignResult>::Create(pp, b.result_topic));
-  SERVOTUNE_OPEN(b.server_writer, bus::Writer<bus::ServerStatus>::Create(pp, b.server_topic));
-  SERVOTUNE_OPEN(b.waitset, bus::WaitSet::Create(pp));
-#undef SERVOTUNE_OPEN
+  SERVOTUNE_BUS_ASSIGN_OR_RETURN(b.request_topic, bus::Topic<bus::DesignRequest>::Create(pp));
+  SERVOTUNE_BUS_ASSIGN_OR_RETURN(b.status_topic, bus::Topic<bus::DesignStatus>::Create(pp));
+  SERVOTUNE_BUS_ASSIGN_OR_RETURN(b.result_topic, bus::Topic<bus::DesignResult>::Create(pp));
+  SERVOTUNE_BUS_ASSIGN_OR_RETURN(b.cancel_topic, bus::Topic<bus::CancelRequest>::Create(pp));
+  SERVOTUNE_BUS_ASSIGN_OR_RETURN(b.server_topic, bus::Topic<bus::ServerStatus>::Create(pp));
+  SERVOTUNE_BUS_ASSIGN_OR_RETURN(b.request_reader,
+                                 bus::Reader<bus::DesignRequest>::Create(pp, b.request_topic));
+  SERVOTUNE_BUS_ASSIGN_OR_RETURN(b.cancel_reader,
+                                 bus::Reader<bus::CancelRequest>::Create(pp, b.cancel_topic));
+  SERVOTUNE_BUS_ASSIGN_OR_RETURN(b.status_writer,
+                                 bus::Writer<bus::DesignStatus>::Create(pp, b.status_topic));
+  SERVOTUNE_BUS_ASSIGN_OR_RETURN(b.result_writer,
+                                 bus::Writer<bus::DesignResult>::Create(pp, b.result_topic));
+  SERVOTUNE_BUS_ASSIGN_OR_RETURN(b.server_writer,
+                                 bus::Writer<bus::ServerStatus>::Create(pp, b.server_topic));
+  SERVOTUNE_BUS_ASSIGN_OR_RETURN(b.waitset, bus::WaitSet::Create(pp));
   for (dds_entity_t c : {b.request_reader.condition(), b.cancel_reader.condition()}) {
     if (Status st = b.waitset.Attach(c, c); !st.ok()) return st;
   }

@@ -46,6 +46,10 @@ DesignState ToDesignState(JobState s) {
   return DesignState::kFailed;
 }
 
+double MsSince(Clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
+
 bool IsFinished(JobState s) { return s != JobState::kAccepted && s != JobState::kRunning; }
 
 }  // namespace
@@ -311,7 +315,9 @@ struct Dispatcher::Impl {
     record.priority = request.priority;
     record.machine_id = request.machine_id;
     record.accepted_unix_ms = bus::NowUnixMs();
+    const auto store_start = Clock::now();
     StatusOr<JobStore::AcceptOutcome> accepted = store->Accept(record);
+    const double store_ms = MsSince(store_start);
     if (!accepted.ok()) {
       log::Error("accept_failed", {{"request_id", id}, {"error", accepted.status().ToString()}});
       Reject(id, {StatusCode::kInternal, "job store: " + accepted.status().message()});
@@ -322,6 +328,7 @@ struct Dispatcher::Impl {
       return;
     }
     log::Info("accepted", {{"request_id", id},
+                           {"store_ms", store_ms},
                            {"client_id", request.client_id},
                            {"plugin", request.plugin},
                            {"payload_bytes", request.payload.size()},
@@ -501,6 +508,7 @@ struct Dispatcher::Impl {
     r.result_type = status.ok() && plugin ? plugin->result_type : std::string();
     r.result = std::move(result);
     r.finished_unix_ms = bus::NowUnixMs();
+    const auto store_start = Clock::now();
     const Status stored = store->Finish(r.request_id, r.state, r.error_code, r.message, r.field,
                                         r.result_type, r.result);
     if (!stored.ok()) {
@@ -518,8 +526,13 @@ struct Dispatcher::Impl {
       std::lock_guard lock(job->mutex);
       job->finished = true;  // no heartbeat from here on
     }
+    const double store_ms = MsSince(store_start);
     CountFinal(ToDesignState(r.state));
+    const auto publish_start = Clock::now();
     PublishFinished(r);
+    log::Debug("published", {{"request_id", r.request_id},
+                             {"finish_store_ms", store_ms},
+                             {"publish_ms", MsSince(publish_start)}});
     r.payload.clear();
     r.payload.shrink_to_fit();
   }

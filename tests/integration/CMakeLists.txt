@@ -23,6 +23,11 @@ servotune_test(${CMAKE_CURRENT_SOURCE_DIR}/dispatcher_test.cc
 target_include_directories(dispatcher_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_dependencies(dispatcher_test servotune-worker servotune_plugin_test_sleep servotune_plugin_test_noop)
 
+# servotuned's configuration file.
+servotune_test(${CMAKE_CURRENT_SOURCE_DIR}/server_config_test.cc
+  servotune_integration_harness servotune_daemon)
+target_include_directories(server_config_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+
 # bus_bench: round trip next to ddsperf, throughput, 7 MB requests against a real servotuned (not run
 # by ctest; see its header).
 if(SERVOTUNE_BENCH)

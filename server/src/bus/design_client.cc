@@ -63,24 +63,22 @@ struct DesignClient::Impl {
     auto p = Participant::Open(options);
     if (!p.ok()) return p.status();
     participant = std::move(*p);
-#define SERVOTUNE_OPEN(var, expr)         \
-  {                                       \
-    auto made = (expr);                   \
-    if (!made.ok()) return made.status(); \
-    var = std::move(*made);               \
-  }
-    SERVOTUNE_OPEN(request_topic, Topic<DesignRequest>::Create(*participant));
-    SERVOTUNE_OPEN(status_topic, Topic<DesignStatus>::Create(*participant));
-    SERVOTUNE_OPEN(result_topic, Topic<DesignResult>::Create(*participant));
-    SERVOTUNE_OPEN(cancel_topic, Topic<CancelRequest>::Create(*participant));
-    SERVOTUNE_OPEN(server_topic, Topic<ServerStatus>::Create(*participant));
-    SERVOTUNE_OPEN(request_writer, Writer<DesignRequest>::Create(*participant, request_topic));
-    SERVOTUNE_OPEN(cancel_writer, Writer<CancelRequest>::Create(*participant, cancel_topic));
-    SERVOTUNE_OPEN(status_reader, Reader<DesignStatus>::Create(*participant, status_topic));
-    SERVOTUNE_OPEN(result_reader, Reader<DesignResult>::Create(*participant, result_topic));
-    SERVOTUNE_OPEN(server_reader, Reader<ServerStatus>::Create(*participant, server_topic));
-    SERVOTUNE_OPEN(waitset, WaitSet::Create(*participant));
-#undef SERVOTUNE_OPEN
+    SERVOTUNE_BUS_ASSIGN_OR_RETURN(request_topic, Topic<DesignRequest>::Create(*participant));
+    SERVOTUNE_BUS_ASSIGN_OR_RETURN(status_topic, Topic<DesignStatus>::Create(*participant));
+    SERVOTUNE_BUS_ASSIGN_OR_RETURN(result_topic, Topic<DesignResult>::Create(*participant));
+    SERVOTUNE_BUS_ASSIGN_OR_RETURN(cancel_topic, Topic<CancelRequest>::Create(*participant));
+    SERVOTUNE_BUS_ASSIGN_OR_RETURN(server_topic, Topic<ServerStatus>::Create(*participant));
+    SERVOTUNE_BUS_ASSIGN_OR_RETURN(request_writer,
+                                   Writer<DesignRequest>::Create(*participant, request_topic));
+    SERVOTUNE_BUS_ASSIGN_OR_RETURN(cancel_writer,
+                                   Writer<CancelRequest>::Create(*participant, cancel_topic));
+    SERVOTUNE_BUS_ASSIGN_OR_RETURN(status_reader,
+                                   Reader<DesignStatus>::Create(*participant, status_topic));
+    SERVOTUNE_BUS_ASSIGN_OR_RETURN(result_reader,
+                                   Reader<DesignResult>::Create(*participant, result_topic));
+    SERVOTUNE_BUS_ASSIGN_OR_RETURN(server_reader,
+                                   Reader<ServerStatus>::Create(*participant, server_topic));
+    SERVOTUNE_BUS_ASSIGN_OR_RETURN(waitset, WaitSet::Create(*participant));
     for (dds_entity_t c :
          {status_reader.condition(), result_reader.condition(), server_reader.condition()}) {
       if (Status st = waitset.Attach(c, c); !st.ok()) return st;

@@ -16,6 +16,15 @@
 #include "bus/participant.h"
 #include "bus/topics.h"
 
+// `lhs = *expr` when the StatusOr `expr` is ok, else return its Status: building a set of entities
+// reads as a list.
+#define SERVOTUNE_BUS_ASSIGN_OR_RETURN(lhs, expr) \
+  do {                                            \
+    auto made_ = (expr);                          \
+    if (!made_.ok()) return made_.status();       \
+    lhs = std::move(*made_);                      \
+  } while (false)
+
 namespace servotune::bus {
 
 template <typename Message>
