@@ -327,7 +327,7 @@ Problem RandomFeasibleProblem(const RandomShape& shape, RandomData* random) {
     z_cones(j, 2) = random->Normal();
     z_cones(j, 0) = std::hypot(z_cones(j, 1), z_cones(j, 2)) + random->Uniform(0.1, 1.0);
   }
-  problem.SetObjective(-TransposeTimes(problem, z_linear, z_cones) / std::max(1, m / 10));
+  problem.SetObjective(-TransposeTimes(problem, z_linear, z_cones));
   return problem;
 }
 
@@ -461,7 +461,9 @@ TEST_P(RandomUnbounded, IsClassifiedWithAnUnboundedDirection) {
   EXPECT_NEAR(problem.objective().dot(d), -1.0, 1e-9) << "c'd = -1";
   const double tolerance = 1e-7 * std::max(1.0, d.lpNorm<Eigen::Infinity>());
   for (const LinearBlock& block : problem.linear_blocks()) {
-    if (block.size() > 0) EXPECT_LE((block.G * d).maxCoeff(), tolerance) << "G d <= 0";
+    if (block.size() > 0) {
+      EXPECT_LE((block.G * d).maxCoeff(), tolerance) << "G d <= 0";
+    }
   }
   const VectorXcd dc = d.cast<cd>();
   for (const ConeBlock& block : problem.cone_blocks()) {

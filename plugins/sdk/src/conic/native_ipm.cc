@@ -636,8 +636,6 @@ class NativeSolver {
   ConstraintMatrix G_;
   const VectorXd& c_;
   std::unique_ptr<NormalEquations> normal_;
-  // G'G (dense path only), for the dual correction of each step (see Run).
-  std::unique_ptr<NormalEquations> gram_;
   NtScaling w_;
   Iterate it_;
   // The iterate closest to the tolerances so far (by the largest of pres/tol, dres/tol, gap/tol),
@@ -649,9 +647,7 @@ class NativeSolver {
   // Per-iteration vectors (sized once).
   VectorXd gx_, rz_, gtz_, rx_;
   MatrixXd schur_rhs_;  // n x 2: G'W^-2 h, G'W^-2 r2 of the predictor
-  MatrixXd defect_;     // n x 1
-  VectorXd dz_corrected_;
-  MatrixXd r2_;  // N x 2: h, -r_z (the predictor's r2 less s, see CompleteSolve)
+  MatrixXd r2_;         // N x 2: h, -r_z (the predictor's r2 less s, see CompleteSolve)
   // Chunk workspaces.
   MatrixXd chunk_rows_, chunk_work_, chunk_work2_;
 
@@ -678,7 +674,6 @@ bool NativeSolver::ChooseNormalEquations() {
     }
   }
   normal_ = std::make_unique<DenseNormalEquations>(n_);
-  gram_ = std::make_unique<DenseNormalEquations>(n_);
   return true;
 }
 
@@ -696,13 +691,11 @@ bool NativeSolver::StartingPoint(Summary* summary, Solution* solution) {
   //   (-c)),
   // S0 = G'G; then s0, z0 are shifted along e into the interior of K if needed.
   normal_->Reset();
-  if (gram_ != nullptr) gram_->Reset();
   MatrixXd rhs = MatrixXd::Zero(n_, 2);
   VectorXd column_norms = VectorXd::Zero(n_);
   for (const Chunk& chunk : G_.chunks()) {
     const auto rows = G_.Rows(chunk);
     normal_->Add(chunk, rows);
-    if (gram_ != nullptr) gram_->Add(chunk, rows);
     rhs.col(0).noalias() += rows.transpose() * G_.h().segment(chunk.offset, chunk.rows());
     column_norms += rows.colwise().squaredNorm().transpose();
   }
@@ -718,7 +711,7 @@ bool NativeSolver::StartingPoint(Summary* summary, Solution* solution) {
       return false;
     }
   }
-  if (!normal_->Factor() || (gram_ != nullptr && !gram_->Factor())) {
+  if (!normal_->Factor()) {
     Finish(Termination::kNumericalFailure, "the normal equations G'G could not be factored",
            solution, summary);
     return false;
@@ -1068,35 +1061,11 @@ void NativeSolver::Run(Solution* solution, Summary* summary) {
     ds = -(1.0 - sigma) * rz_ - gx3.col(0) - dtau * gx12.col(0) + dtau * h;
     Scale(G_, w_, ScalingPower::kWInverse, ds, &ds_scaled);
     const double dkappa = (dkappa_target - it_.kappa * dtau) / it_.tau;
-    const double t_fixed = std::max(
-        {0.0, InverseStepToBoundary(G_, w_, ds_scaled), -dtau / it_.tau, -dkappa / it_.kappa});
-    const auto StepFor = [&](const VectorXd& direction_z) {
-      Scale(G_, w_, ScalingPower::kW, direction_z, &dz_scaled);
-      const double t = std::max(t_fixed, InverseStepToBoundary(G_, w_, dz_scaled));
-      return t > 0.0 ? std::min(1.0, kStepFraction / t) : 1.0;
-    };
-    step = StepFor(dz);
-    if (gram_ != nullptr) {
-      // Dual correction: near the solution W^-2 (~ 1/mu) amplifies the rounding of G x - r2 so much
-      // that G'dz = -(1 - sigma) r_x - c dtau holds only to ~eps/mu, and each step would inject
-      // that error into the dual residual. The defect e is removed with the well-conditioned
-      // least-norm correction dz += G (G'G)^-1 e, which perturbs only the complementarity equation
-      // (corrected by the next iterations); it is taken when it does not cost more than half of the
-      // step.
-      u.col(0) = dz;
-      MultiplyGt(u, &defect_);
-      defect_ = -(1.0 - sigma) * rx_ - dtau * c_ - defect_;
-      gram_->Solve(&defect_);
-      dz_corrected_ = dz;
-      for (const Chunk& chunk : G_.chunks()) {
-        dz_corrected_.segment(chunk.offset, chunk.rows()).noalias() += G_.Rows(chunk) * defect_;
-      }
-      const double corrected_step = StepFor(dz_corrected_);
-      if (corrected_step >= 0.5 * step) {
-        dz.swap(dz_corrected_);
-        step = corrected_step;
-      }
-    }
+    Scale(G_, w_, ScalingPower::kW, dz, &dz_scaled);
+    const double t =
+        std::max({0.0, InverseStepToBoundary(G_, w_, ds_scaled),
+                  InverseStepToBoundary(G_, w_, dz_scaled), -dtau / it_.tau, -dkappa / it_.kappa});
+    step = t > 0.0 ? std::min(1.0, kStepFraction / t) : 1.0;
     if (!std::isfinite(step) || !std::isfinite(dtau) || !dx.allFinite()) {
       Stall("numerical failure: the Newton direction is not finite at iteration " +
                 std::to_string(iteration),
