@@ -462,7 +462,9 @@ void Solve(const Options& options, const Problem& problem, const Eigen::VectorXd
                         std::max(100 * options.constraint_tolerance, 1e-8));
   // Ipopt relaxes every bound by bound_relax_factor * max(1, |bound|) for robustness; keep that well
   // inside the constraint tolerance.
-  ipopt.SetNumericValue("bound_relax_factor", std::min(1e-8, 0.1 * options.constraint_tolerance));
+  ipopt.SetNumericValue("bound_relax_factor",
+                        options.relax_bounds ? std::min(1e-8, 0.1 * options.constraint_tolerance)
+                                             : 0.0);
   ipopt.SetStringValue("mu_strategy", options.adaptive_barrier ? "adaptive" : "monotone");
   ipopt.SetStringValue("hessian_approximation", exact_hessian ? "exact" : "limited-memory");
   ipopt.SetIntegerValue("limited_memory_max_history", options.limited_memory_history);

@@ -32,9 +32,11 @@ enum class HessianMode {
 struct Options {
   int max_iterations = 3000;
   double tolerance = 1e-8;             // Ipopt tol: relative KKT error (scaled)
-  // Ipopt constr_viol_tol: absolute, in the units of c and x. Ipopt also relaxes each bound by
-  // min(1e-8, 0.1 * constraint_tolerance) * max(1, |bound|), so a solution may sit that far outside.
-  double constraint_tolerance = 1e-8;
+  double constraint_tolerance = 1e-8;  // Ipopt constr_viol_tol: absolute, in the units of c and x
+  // Ipopt relaxes each bound by min(1e-8, 0.1 * constraint_tolerance) * max(1, |bound|) (its
+  // bound_relax_factor), which helps on degenerate problems; a solution may then sit that far outside
+  // a bound. false: no relaxation.
+  bool relax_bounds = true;
   double acceptable_tolerance = 1e-6;  // Ipopt acceptable_tol
   double time_limit_s = 0.0;           // wall clock; 0 = none
   HessianMode hessian = HessianMode::kAuto;
