@@ -136,9 +136,25 @@ class ConstraintMatrix {
   // e, the identity of the Jordan algebra of K: 1 on linear rows and on the t entry of each cone.
   const VectorXd& identity() const { return identity_; }
 
-  // The rows of G belonging to chunk (chunk.rows() x n), written into a workspace owned by this
-  // object; valid until the next call.
+  // The rows of G belonging to chunk (chunk.rows() x n): a view of the real copy of G when it is
+  // kept (see KeepCopy), else written into a workspace owned by this object, valid until the next
+  // call.
   Eigen::Block<MatrixXd> Rows(const Chunk& chunk) {
+    if (copy_.rows() > 0) return copy_.middleRows(chunk.offset, chunk.rows());
+    return Fill(chunk);
+  }
+
+  // Keeps a real copy of G in chunk order when it has at most max_entries entries: each iteration
+  // reads G several times, and converting the complex blocks costs as much as the arithmetic.
+  void KeepCopy(double max_entries) {
+    if (static_cast<double>(num_rows_) * n_ > max_entries) return;
+    MatrixXd copy(num_rows_, n_);
+    for (const Chunk& chunk : chunks_) copy.middleRows(chunk.offset, chunk.rows()) = Fill(chunk);
+    copy_.swap(copy);
+  }
+
+ private:
+  Eigen::Block<MatrixXd> Fill(const Chunk& chunk) {
     Eigen::Block<MatrixXd> rows = buffer_.topRows(chunk.rows());
     if (chunk.linear != nullptr) {
       rows = chunk.linear->G.middleRows(chunk.block_row, chunk.size);
@@ -156,7 +172,6 @@ class ConstraintMatrix {
     return rows;
   }
 
- private:
   int n_;
   int num_rows_ = 0;
   int num_linear_ = 0;
@@ -164,6 +179,7 @@ class ConstraintMatrix {
   int max_rows_ = 0;
   std::vector<Chunk> chunks_;
   MatrixXd buffer_;
+  MatrixXd copy_;  // G in chunk order, when kept
   VectorXd h_;
   VectorXd identity_;
 };
@@ -371,17 +387,20 @@ double InverseStepToBoundary(const ConstraintMatrix& G, const NtScaling& w, cons
   if (ml > 0) t = std::max(t, (-d.head(ml).cwiseQuotient(w.lambda.head(ml))).maxCoeff());
   for (const Chunk& chunk : G.chunks()) {
     if (chunk.cone == nullptr) continue;
-    const auto& l = w.lambda;
-    const auto ln = w.lambda_norm.segment(chunk.first, chunk.size);
-    const auto b0 = Component(l, chunk, 0) / ln, b1 = Component(l, chunk, 1) / ln,
-               b2 = Component(l, chunk, 2) / ln;
-    const auto d0 = Component(d, chunk, 0) / ln, d1 = Component(d, chunk, 1) / ln,
-               d2 = Component(d, chunk, 2) / ln;
-    const auto rho0 = b0 * d0 - b1 * d1 - b2 * d2;
-    const auto factor = (rho0 + d0) / (1.0 + b0);
-    const auto rho1 = d1 - factor * b1;
-    const auto rho2 = d2 - factor * b2;
-    t = std::max(t, ((rho1.square() + rho2.square()).sqrt() - rho0).maxCoeff());
+    // A plain loop: the nested expressions would be re-evaluated term by term as Eigen expressions.
+    const int c = chunk.size;
+    const double* l = w.lambda.data() + chunk.offset;
+    const double* dd = d.data() + chunk.offset;
+    const double* ln = w.lambda_norm.data() + chunk.first;
+    for (int j = 0; j < c; ++j) {
+      const double inv = 1.0 / ln[j];
+      const double b0 = l[j] * inv, b1 = l[c + j] * inv, b2 = l[2 * c + j] * inv;
+      const double d0 = dd[j] * inv, d1 = dd[c + j] * inv, d2 = dd[2 * c + j] * inv;
+      const double rho0 = b0 * d0 - b1 * d1 - b2 * d2;
+      const double factor = (rho0 + d0) / (1.0 + b0);
+      const double rho1 = d1 - factor * b1, rho2 = d2 - factor * b2;
+      t = std::max(t, std::sqrt(rho1 * rho1 + rho2 * rho2) - rho0);
+    }
   }
   return t;
 }
@@ -585,6 +604,7 @@ constexpr double kStepFraction = 0.99;  // of the step to the boundary (CVXOPT S
 constexpr int kSigmaExponent = 3;       // sigma = (1 - alpha_affine)^3 (CVXOPT EXPON)
 constexpr int kMaxRefinementSteps = 4;  // iterative refinement of each normal-equations solve
 constexpr double kRefinementTolerance = 1e-14;
+constexpr double kMaxCopiedEntries = 6e7;  // a real copy of G up to 480 MB (ConstraintMatrix)
 
 class NativeSolver {
  public:
@@ -595,6 +615,7 @@ class NativeSolver {
         G_(problem, ChunkCones(problem.num_variables())),
         c_(problem.objective()) {
     const int rows = G_.num_rows();
+    G_.KeepCopy(kMaxCopiedEntries);
     w_.Resize(G_.num_linear(), G_.num_cones(), rows);
     chunk_rows_.resize(G_.max_chunk_rows(), n_);
     chunk_work_.resize(G_.max_chunk_rows(), 4);
