@@ -52,16 +52,24 @@ endif()
 # Where every plugin shared library lands, so the CLI and the server find them without configuration.
 set(SERVOTUNE_PLUGIN_DIR ${CMAKE_BINARY_DIR}/plugins/lib)
 file(MAKE_DIRECTORY ${SERVOTUNE_PLUGIN_DIR})
+# Test-only plugins (tests/plugins) live apart, so a server on the defaults does not offer them;
+# tests use the plugin path "<product>:<test>".
+set(SERVOTUNE_TEST_PLUGIN_DIR ${CMAKE_BINARY_DIR}/tests/plugins/lib)
+set(SERVOTUNE_TEST_PLUGIN_PATH ${SERVOTUNE_PLUGIN_DIR}:${SERVOTUNE_TEST_PLUGIN_DIR})
 
-# servotune_plugin(<name> SOURCES ...): a dlopen-able plugin library named servotune_<name>.so.
+# servotune_plugin(<name> SOURCES ... [LIBS ...] [OUTPUT_DIR dir]): a dlopen-able plugin library
+# named servotune_<name>.so, in the plugin directory unless OUTPUT_DIR says otherwise.
 function(servotune_plugin name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "OUTPUT_DIR" "SOURCES;LIBS" ${ARGN})
+  if(NOT ARG_OUTPUT_DIR)
+    set(ARG_OUTPUT_DIR ${SERVOTUNE_PLUGIN_DIR})
+  endif()
   add_library(servotune_plugin_${name} MODULE ${ARG_SOURCES})
   target_compile_options(servotune_plugin_${name} PRIVATE ${SERVOTUNE_WARNINGS})
   target_link_libraries(servotune_plugin_${name} PRIVATE servotune_sdk ${ARG_LIBS})
   set_target_properties(servotune_plugin_${name} PROPERTIES
     PREFIX "" OUTPUT_NAME "servotune_${name}"
-    LIBRARY_OUTPUT_DIRECTORY ${SERVOTUNE_PLUGIN_DIR}
+    LIBRARY_OUTPUT_DIRECTORY ${ARG_OUTPUT_DIR}
     CXX_VISIBILITY_PRESET hidden)
 endfunction()
 

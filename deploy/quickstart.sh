@@ -1,16 +1,22 @@
 #!/usr/bin/env bash
-# The README's first command: install the Debian packages, build, and analyse the bundled example
-# (a 2x2 flexible stage and its diagonal controller) with the analysis plugin.
+# The README's first command: install the Debian packages, build, start servotuned on its defaults
+# (loopback DDS from deploy/cyclonedds-loopback.xml, job store ./servotune-jobs.sqlite in the working
+# directory), send the bundled example analysis request through the bus with the CLI, print the
+# result, and stop the server.
 set -euo pipefail
-cd "$(dirname "$0")/.."
-BUILD_DIR=${BUILD_DIR:-build}
+ROOT=$(cd "$(dirname "$0")/.." && pwd)
+BUILD_DIR=${BUILD_DIR:-$ROOT/build}
 
-bash deploy/install-deps.sh
-cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release > /dev/null
-cmake --build "$BUILD_DIR" -j "$(nproc)" --target servotune servotune_plugin_analysis
+bash "$ROOT/deploy/install-deps.sh"
+cmake -S "$ROOT" -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release > /dev/null
+cmake --build "$BUILD_DIR" -j "$(nproc)" \
+  --target servotune servotuned servotune-worker servotune_plugin_analysis
 
-"$BUILD_DIR/bin/servotune" analyze \
-  --plant deploy/examples/plant_2x2.json \
-  --controller deploy/examples/controller_2x2.json \
-  --out analysis_result.json
-echo "full result: $(pwd)/analysis_result.json"
+"$BUILD_DIR/bin/servotuned" 2> servotuned.log &
+SERVER_PID=$!
+trap 'kill -TERM $SERVER_PID 2> /dev/null; wait $SERVER_PID 2> /dev/null || true' EXIT
+
+"$BUILD_DIR/bin/servotune" status --timeout-s 20
+"$BUILD_DIR/bin/servotune" design analysis --server --wait \
+  --request "$ROOT/deploy/examples/analysis_request.json" --out analysis_result.json
+echo "full result: $(pwd)/analysis_result.json; server log: $(pwd)/servotuned.log"

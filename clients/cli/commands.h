@@ -26,6 +26,14 @@ StatusOr<std::string> JsonToPayload(const std::string& message_type, const std::
                                     const std::string& field = "request");
 StatusOr<std::string> PayloadToJson(const std::string& message_type, const std::string& bytes);
 
+// The whole content of an input file; `field` names the option in the error ("--request").
+StatusOr<std::string> ReadInputFile(const std::string& path, const std::string& field);
+
+// A design result: as JSON to --out and then, if the result has a `report` text, that report to
+// stdout (what a person reads); without --out the JSON goes to stdout.
+Status WriteResult(const CommandLine& cl, const std::string& message_type,
+                   const std::string& bytes);
+
 // remote_commands.cc: `design <plugin> --server ...` after design_command.cc parsed the flags.
 int RunDesignRemote(const std::string& plugin, const CommandLine& cl);
 

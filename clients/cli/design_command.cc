@@ -22,7 +22,9 @@ std::unique_ptr<google::protobuf::Message> NewMessage(const std::string& type) {
   return prototype ? std::unique_ptr<google::protobuf::Message>(prototype->New()) : nullptr;
 }
 
-StatusOr<std::string> ReadFile(const std::string& path, const std::string& field) {
+}  // namespace
+
+StatusOr<std::string> ReadInputFile(const std::string& path, const std::string& field) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return InvalidArgument(field, "cannot open '" + path + "'");
   std::stringstream ss;
@@ -30,7 +32,26 @@ StatusOr<std::string> ReadFile(const std::string& path, const std::string& field
   return ss.str();
 }
 
-}  // namespace
+Status WriteResult(const CommandLine& cl, const std::string& message_type,
+                   const std::string& bytes) {
+  auto json = PayloadToJson(message_type, bytes);
+  if (!json.ok()) return json.status();
+  if (!cl.Has("out")) {
+    std::cout << *json << "\n";
+    return {};
+  }
+  std::ofstream f(cl.Value("out"));
+  if (!(f << *json << "\n")) {
+    return InvalidArgument("--out", "cannot write '" + cl.Value("out") + "'");
+  }
+  auto message = NewMessage(message_type);
+  const auto* report = message->GetDescriptor()->FindFieldByName("report");
+  if (report != nullptr && report->type() == google::protobuf::FieldDescriptor::TYPE_STRING &&
+      !report->is_repeated() && message->ParseFromString(bytes)) {
+    std::cout << message->GetReflection()->GetString(*message, report);
+  }
+  return {};
+}
 
 StatusOr<std::string> JsonToPayload(const std::string& message_type, const std::string& json,
                                     const std::string& field) {
@@ -71,23 +92,14 @@ int RunDesign(int argc, char** argv) {
   if (p == nullptr) {
     return Fail({StatusCode::kNotFound, "no plugin '" + plugin_name + "' in " + dir, "plugin"});
   }
-  auto json = ReadFile(cl->Value("request"), "--request");
+  auto json = ReadInputFile(cl->Value("request"), "--request");
   if (!json.ok()) return Fail(json.status());
   auto payload = JsonToPayload(p->request_type(), *json);
   if (!payload.ok()) return Fail(payload.status());
 
   plugin::RunOutcome outcome = p->Run(*payload);
   if (!outcome.status.ok()) return Fail(outcome.status);
-  auto out = PayloadToJson(p->result_type(), outcome.result);
-  if (!out.ok()) return Fail(out.status());
-  if (cl->Has("out")) {
-    std::ofstream f(cl->Value("out"));
-    if (!(f << *out << "\n")) {
-      return Fail(InvalidArgument("--out", "cannot write '" + cl->Value("out") + "'"));
-    }
-  } else {
-    std::cout << *out << "\n";
-  }
+  if (Status s = WriteResult(*cl, p->result_type(), outcome.result); !s.ok()) return Fail(s);
   return 0;
 }
 

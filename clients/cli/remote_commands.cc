@@ -44,25 +44,6 @@ StatusOr<double> TimeoutSeconds(const CommandLine& cl, double fallback) {
 
 milliseconds Ms(double seconds) { return milliseconds(static_cast<int64_t>(seconds * 1000)); }
 
-StatusOr<std::string> ReadText(const std::string& path, const std::string& field) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return InvalidArgument(field, "cannot open '" + path + "'");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-Status WriteOutput(const CommandLine& cl, const std::string& text) {
-  if (!cl.Has("out")) {
-    std::cout << text << "\n";
-    return Status::Ok();
-  }
-  std::ofstream f(cl.Value("out"));
-  if (!(f << text << "\n"))
-    return InvalidArgument("--out", "cannot write '" + cl.Value("out") + "'");
-  return Status::Ok();
-}
-
 // A client connected to a live server (the one serving `plugin` when given).
 struct Connection {
   std::unique_ptr<bus::DesignClient> client;
@@ -81,10 +62,10 @@ StatusOr<Connection> Connect(milliseconds discovery, const std::string& plugin =
   return Connection{std::move(*client), std::move(*server)};
 }
 
-// The result of a complete request as JSON, or the error it ended with.
-StatusOr<std::string> Outcome(const bus::RequestProgress& p) {
+// Writes the result of a complete request (WriteResult), or returns the error it ended with.
+Status WriteOutcome(const CommandLine& cl, const bus::RequestProgress& p) {
   if (Status st = p.status->error(); !st.ok()) return st;
-  return PayloadToJson(p.result->payload_type, p.result->payload);
+  return WriteResult(cl, p.result->payload_type, p.result->payload);
 }
 
 std::string StatusLine(const bus::DesignStatus& s) {
@@ -120,7 +101,7 @@ std::string ProgressBar(const bus::DesignStatus& s) {
 int RunDesignRemote(const std::string& plugin, const CommandLine& cl) {
   auto timeout = TimeoutSeconds(cl, kDefaultWaitS);
   if (!timeout.ok()) return Fail(timeout.status());
-  auto json = ReadText(cl.Value("request"), "--request");
+  auto json = ReadInputFile(cl.Value("request"), "--request");
   if (!json.ok()) return Fail(json.status());
   auto connection = Connect(Ms(std::min(*timeout, kDefaultDiscoveryS)), plugin);
   if (!connection.ok()) return Fail(connection.status());
@@ -177,11 +158,9 @@ int RunDesignRemote(const std::string& plugin, const CommandLine& cl) {
 
   auto done = client.Wait(request.request_id, Ms(*timeout));
   if (!done.ok()) return Fail(done.status());
-  auto out = Outcome(*done);
+  Status written = WriteOutcome(cl, *done);
   client.Forget(request.request_id);
-  if (!out.ok()) return Fail(out.status());
-  if (Status st = WriteOutput(cl, *out); !st.ok()) return Fail(st);
-  return 0;
+  return written.ok() ? 0 : Fail(written);
 }
 
 int RunStatus(int argc, char** argv) {
@@ -271,9 +250,7 @@ int RunResult(int argc, char** argv) {
   // A done request's result may follow its status by a moment.
   auto done = client.Wait(id, cl->Has("wait") ? Ms(*timeout) : kStatusSettle);
   if (!done.ok()) return Fail(done.status());
-  auto out = Outcome(*done);
-  if (!out.ok()) return Fail(out.status());
-  if (Status st = WriteOutput(*cl, *out); !st.ok()) return Fail(st);
+  if (Status st = WriteOutcome(*cl, *done); !st.ok()) return Fail(st);
   return 0;
 }
 

@@ -425,7 +425,8 @@ TEST(WorkerPool, LibrariesThatCannotBeLoadedAreRefusedWithTheirReason) {
   fs::create_directories(dir);
   fs::copy_file(SERVOTUNE_REFUSED_PLUGIN_DIR "/servotune_test_wrong_api.so",
                 dir / "servotune_test_wrong_api.so");
-  fs::copy_file(SERVOTUNE_PLUGIN_DIR "/servotune_test_noop.so", dir / "servotune_test_noop.so");
+  fs::copy_file(SERVOTUNE_TEST_PLUGIN_DIR "/servotune_test_noop.so",
+                dir / "servotune_test_noop.so");
   { std::ofstream(dir / "servotune_garbage.so") << "this is not an ELF file"; }
 
   std::vector<std::string> events;

@@ -4,7 +4,8 @@ add_library(servotune_integration_harness STATIC harness.cc)
 target_compile_options(servotune_integration_harness PRIVATE ${SERVOTUNE_WARNINGS})
 target_compile_definitions(servotune_integration_harness PRIVATE
   SERVOTUNE_BINARY_DIR="${PROJECT_BINARY_DIR}"
-  SERVOTUNE_PLUGIN_DIR="${SERVOTUNE_PLUGIN_DIR}")
+  SERVOTUNE_PLUGIN_DIR="${SERVOTUNE_TEST_PLUGIN_PATH}"
+    SERVOTUNE_TEST_PLUGIN_DIR="${SERVOTUNE_TEST_PLUGIN_DIR}")
 
 servotune_test(${CMAKE_CURRENT_SOURCE_DIR}/bus_integration_test.cc
   servotune_integration_harness servotune_bus servotune_server_core)

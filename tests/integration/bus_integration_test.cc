@@ -133,14 +133,9 @@ class BusIntegration : public ::testing::Test {
 // ---- round trip -------------------------------------------------------------------------------
 
 TEST_F(BusIntegration, RoundTripResultIsIdenticalToLocal) {
-  std::string plugin = "analysis";
-  std::string request =
+  const std::string plugin = "analysis";
+  const std::string request =
       std::string(SERVOTUNE_SOURCE_DIR) + "/deploy/examples/analysis_request.json";
-  if (!HavePlugin("analysis") || !std::filesystem::exists(request)) {
-    plugin = "test_noop";  // the analysis plugin is not built: the round trip of any plugin
-    request = Path("noop.json");
-    WriteFile(request, "{\"data\": \"" + Base64(RandomBytes(1000, 1)) + "\"}");
-  }
   StartServer();
   CliRun remote = RunCli(dir_, {"design", plugin, "--request", request, "--server", "--wait",
                                 "--out", Path("remote.json"), "--timeout-s", "60"});
@@ -333,8 +328,7 @@ TEST_F(BusIntegration, BadInputIsRejectedOrFailedNamingTheCauseAndTheServerStays
 
   const std::string example =
       std::string(SERVOTUNE_SOURCE_DIR) + "/deploy/examples/analysis_request.json";
-  const bool analysis = HavePlugin("analysis") && std::filesystem::exists(example);
-  if (analysis) {
+  {
     v1::AnalysisRequest base;
     ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(ReadFile(example), &base).ok());
     ASSERT_GT(base.plant().re_size(), 5);
@@ -364,9 +358,6 @@ TEST_F(BusIntegration, BadInputIsRejectedOrFailedNamingTheCauseAndTheServerStays
     EXPECT_NE(p.status->message.find(row.mentions), std::string::npos) << p.status->message;
     EXPECT_FALSE(p.result.has_value());
   }
-  if (!analysis) {
-    std::cerr << "note: rows 'NaN in data' and 'mismatched sizes' need the analysis plugin\n";
-  }
 
   // Still serving: a good request after the table.
   bus::RequestProgress good =
@@ -376,7 +367,6 @@ TEST_F(BusIntegration, BadInputIsRejectedOrFailedNamingTheCauseAndTheServerStays
   ASSERT_TRUE(good.result.has_value());
   EXPECT_EQ(good.result->payload, small.SerializeAsString());
   EXPECT_TRUE(server_->Running());
-  if (!analysis) GTEST_SKIP() << "NaN-in-data and mismatched-sizes rows need the analysis plugin";
 }
 
 // ---- large samples ----------------------------------------------------------------------------

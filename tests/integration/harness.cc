@@ -107,7 +107,11 @@ std::string BinDir() { return std::string(SERVOTUNE_BINARY_DIR) + "/bin"; }
 std::string PluginDir() { return SERVOTUNE_PLUGIN_DIR; }
 
 bool HavePlugin(const std::string& name) {
-  return fs::exists(PluginDir() + "/servotune_" + name + ".so");
+  std::stringstream path(PluginDir());  // a plugin path: directories separated by ':'
+  for (std::string dir; std::getline(path, dir, ':');) {
+    if (fs::exists(dir + "/servotune_" + name + ".so")) return true;
+  }
+  return false;
 }
 
 std::string ReadFile(const std::string& path) {

@@ -1,8 +1,8 @@
-# Test-only plugins for the server's fault and integration tests. They land in the plugin directory
-# with the real ones, so a test server finds them without configuration.
-servotune_plugin(test_sleep SOURCES test_sleep.cc)
-servotune_plugin(test_crash SOURCES test_crash.cc)
-servotune_plugin(test_noop SOURCES test_noop.cc)
+# Test-only plugins for the server's fault and integration tests, in a directory of their own
+# (SERVOTUNE_TEST_PLUGIN_DIR): the tests run servers on the plugin path SERVOTUNE_TEST_PLUGIN_PATH.
+servotune_plugin(test_sleep SOURCES test_sleep.cc OUTPUT_DIR ${SERVOTUNE_TEST_PLUGIN_DIR})
+servotune_plugin(test_crash SOURCES test_crash.cc OUTPUT_DIR ${SERVOTUNE_TEST_PLUGIN_DIR})
+servotune_plugin(test_noop SOURCES test_noop.cc OUTPUT_DIR ${SERVOTUNE_TEST_PLUGIN_DIR})
 
 # A library built as if for plugin API version 999: the loader must refuse it. Kept out of the
 # plugin directory (it would be refused, with a log line, by every server start); the fault test

@@ -84,23 +84,33 @@ const LoadedPlugin* PluginSet::Find(const std::string& name) const {
   return it == plugins.end() ? nullptr : it->second.get();
 }
 
-PluginSet LoadPluginDirectory(const std::string& directory) {
+PluginSet LoadPluginDirectory(const std::string& plugin_path) {
   PluginSet set;
-  std::error_code ec;
   std::vector<std::string> paths;
-  for (const auto& e : std::filesystem::directory_iterator(directory, ec)) {
-    const std::string file = e.path().filename().string();
-    if (file.rfind("servotune_", 0) == 0 && e.path().extension() == ".so") {
-      paths.push_back(e.path().string());
+  size_t begin = 0;
+  while (begin <= plugin_path.size()) {
+    size_t end = plugin_path.find(':', begin);
+    if (end == std::string::npos) end = plugin_path.size();
+    const std::string directory = plugin_path.substr(begin, end - begin);
+    begin = end + 1;
+    if (directory.empty()) continue;
+    std::error_code ec;
+    std::vector<std::string> in_directory;
+    for (const auto& e : std::filesystem::directory_iterator(directory, ec)) {
+      const std::string file = e.path().filename().string();
+      if (file.rfind("servotune_", 0) == 0 && e.path().extension() == ".so") {
+        in_directory.push_back(e.path().string());
+      }
     }
+    if (ec) {
+      set.refused.emplace_back(
+          directory, Status(StatusCode::kInvalidArgument,
+                            "cannot read plugin directory: " + ec.message(), "plugin_dir"));
+      continue;
+    }
+    std::sort(in_directory.begin(), in_directory.end());
+    paths.insert(paths.end(), in_directory.begin(), in_directory.end());
   }
-  if (ec) {
-    set.refused.emplace_back(directory,
-                             Status(StatusCode::kInvalidArgument,
-                                    "cannot read plugin directory: " + ec.message(), "plugin_dir"));
-    return set;
-  }
-  std::sort(paths.begin(), paths.end());
   for (const auto& path : paths) {
     auto plugin = LoadedPlugin::Open(path);
     if (!plugin.ok()) {

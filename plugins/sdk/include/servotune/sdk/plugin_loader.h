@@ -49,15 +49,16 @@ class LoadedPlugin {
   std::string path_;
 };
 
-// Every servotune_*.so in a directory, by plugin name. Libraries that fail to load are listed in
-// `refused` with their reason (the caller logs them); they do not stop the others.
+// Every servotune_*.so in a plugin path (one directory, or several separated by ':' as in PATH), by
+// plugin name. Libraries that fail to load are listed in `refused` with their reason (the caller
+// logs them); they do not stop the others. A name found twice is refused the second time.
 struct PluginSet {
   std::map<std::string, std::shared_ptr<LoadedPlugin>> plugins;
   std::vector<std::pair<std::string, Status>> refused;  // (path, reason)
 
   const LoadedPlugin* Find(const std::string& name) const;
 };
-PluginSet LoadPluginDirectory(const std::string& directory);
+PluginSet LoadPluginDirectory(const std::string& plugin_path);
 
 // The directory the build put the plugins in (compile-time default), overridden by the environment
 // variable SERVOTUNE_PLUGIN_DIR.
