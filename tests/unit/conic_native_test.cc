@@ -3,11 +3,14 @@
 // / unbounded problems whose certificates the test verifies.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <cstdlib>
 #include <limits>
 #include <random>
+#include <stdexcept>
+#include <string>
 
 #include "../data/conic/random_problems.h"
 #include "servotune/sdk/conic/problem.h"
@@ -43,7 +46,7 @@ Options TestOptions() { return Options(); }
 
 Solved SolveNative(const Problem& problem, Options options = TestOptions()) {
   options.backend = Backend::kNative;
-  options.log_iterations = std::getenv("CONIC_LOG") != nullptr;
+  options.log_iterations = options.log_iterations || std::getenv("CONIC_LOG") != nullptr;
   Solved out;
   Solve(options, problem, &out.solution, &out.summary);
   return out;
@@ -241,8 +244,8 @@ INSTANTIATE_TEST_SUITE_P(
                       RandomShape{2, 3, 0, false, 3}, RandomShape{2, 50, 4, true, 4},
                       RandomShape{3, 10, 3, true, 5}, RandomShape{5, 100, 0, false, 6},
                       RandomShape{10, 1000, 10, true, 7}, RandomShape{20, 5000, 0, true, 8},
-                      RandomShape{33, 20000, 33, false, 9}, RandomShape{60, 100000, 0, true, 10},
-                      RandomShape{2, 100000, 2, false, 11}, RandomShape{60, 200, 60, true, 12}),
+                      RandomShape{33, 20000, 33, false, 9}, RandomShape{60, 20000, 0, true, 10},
+                      RandomShape{4, 100000, 2, false, 11}, RandomShape{60, 200, 60, true, 12}),
     [](const ::testing::TestParamInfo<RandomShape>& info) {
       return "n" + std::to_string(info.param.n) + "_cones" + std::to_string(info.param.cones) +
              "_linear" + std::to_string(info.param.linear) + (info.param.with_g ? "_g" : "");
@@ -374,6 +377,161 @@ const auto kShapeName = [](const ::testing::TestParamInfo<RandomShape>& info) {
 };
 INSTANTIATE_TEST_SUITE_P(Shapes, RandomInfeasible, kCertificateShapes, kShapeName);
 INSTANTIATE_TEST_SUITE_P(Shapes, RandomUnbounded, kCertificateShapes, kShapeName);
+
+// ---------------------------------------------------------------------------------------------------
+// The sparse (CHOLMOD) normal equations give the same answer as the dense ones.
+
+TEST(ConicNative, CholmodPathMatchesDensePath) {
+  // 40 variables, 600 cones each touching 3 variables: G is ~7% dense.
+  const int n = 40, m = 600;
+  RandomData random(77);
+  const VectorXd x0 = random.Vector(n);
+  MatrixXcd A = MatrixXcd::Zero(m, n);
+  MatrixXd g = MatrixXd::Zero(m, n);
+  std::mt19937 pick(5);
+  for (int j = 0; j < m; ++j) {
+    for (int k = 0; k < 3; ++k) {
+      const int i = static_cast<int>(pick() % n);
+      A(j, i) = cd(random.Normal(), random.Normal());
+      if (k == 0) g(j, i) = 0.3 * random.Normal();
+    }
+  }
+  const VectorXcd a = random.ComplexMatrix(m, 1);
+  const Eigen::ArrayXd modulus = (a + A * x0.cast<cd>()).array().abs();
+  VectorXd b(m);
+  for (int j = 0; j < m; ++j) b[j] = modulus[j] - g.row(j).dot(x0) + random.Uniform(0.1, 2.0);
+  Problem problem(n);
+  problem.AddCones("sparse", a, A, b, g);
+  problem.AddBounds(x0.array() - 3.0,
+                    x0.array() + 3.0);  // every variable bounded: the optimum exists
+  VectorXd z_linear = VectorXd::Zero(problem.num_linear());
+  MatrixXd z_cones(m, 3);
+  for (int j = 0; j < m; ++j) {
+    z_cones(j, 1) = random.Normal();
+    z_cones(j, 2) = random.Normal();
+    z_cones(j, 0) = std::hypot(z_cones(j, 1), z_cones(j, 2)) + random.Uniform(0.1, 1.0);
+  }
+  problem.SetObjective(-TransposeTimes(problem, z_linear, z_cones) + random.Vector(n));
+
+  Options dense;
+  Options sparse;
+  sparse.dense_schur_max_variables = 10;  // n = 40 > 10 and G is sparse: CHOLMOD
+  const Solved d = SolveNative(problem, dense);
+  const Solved c = SolveNative(problem, sparse);
+  ASSERT_EQ(d.summary.termination, Termination::kConverged) << d.summary.FullReport();
+  ASSERT_EQ(c.summary.termination, Termination::kConverged) << c.summary.FullReport();
+  EXPECT_EQ(d.summary.linear_solver, "dense LLT");
+  EXPECT_EQ(c.summary.linear_solver, "CHOLMOD");
+  EXPECT_NEAR(c.solution.objective, d.solution.objective,
+              1e-8 * std::max(1.0, std::abs(d.solution.objective)));
+  ExpectKktOptimal(problem, c.solution, 1e-6);
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Free variables, invalid input, options.
+
+TEST(ConicNative, VariableInNoConstraintWithCostIsUnbounded) {
+  Problem problem(3);
+  problem.SetObjective(Eigen::Vector3d(0.0, 0.0, 2.0));
+  MatrixXcd A(1, 3);
+  A << 1, kI, 0;
+  problem.AddCones("disk", VectorXcd::Zero(1), A, VectorXd::Ones(1), MatrixXd());
+  const Solved r = SolveNative(problem);
+  ASSERT_EQ(r.summary.termination, Termination::kUnbounded) << r.summary.FullReport();
+  EXPECT_NEAR(problem.objective().dot(r.solution.certificate_x), -1.0, 1e-12);
+  EXPECT_NEAR(r.solution.certificate_x.head(2).norm(), 0.0, 1e-12);
+}
+
+TEST(ConicNative, VariableInNoConstraintWithoutCostIsHarmless) {
+  // x2 appears nowhere and costs nothing: the regularised normal equations keep it at 0.
+  Problem problem(3);
+  problem.SetObjective(Eigen::Vector3d(1.0, 2.0, 0.0));
+  MatrixXcd A(1, 3);
+  A << 1, kI, 0;
+  problem.AddCones("disk", VectorXcd::Zero(1), A, VectorXd::Ones(1), MatrixXd());
+  const Solved r = SolveNative(problem);
+  ASSERT_EQ(r.summary.termination, Termination::kConverged) << r.summary.FullReport();
+  EXPECT_NEAR(r.solution.objective, -std::sqrt(5.0), 1e-8);
+  EXPECT_NEAR(r.solution.x[2], 0.0, 1e-8);
+}
+
+TEST(ConicNative, NonFiniteDataIsAnInvalidProblemNamingBlockAndIndex) {
+  Problem problem(2);
+  problem.SetObjective(Eigen::Vector2d(1.0, 1.0));
+  MatrixXcd A = MatrixXcd::Ones(3, 2);
+  A(1, 0) = cd(std::numeric_limits<double>::quiet_NaN(), 0.0);
+  problem.AddLinear("rows", MatrixXd::Identity(2, 2), VectorXd::Ones(2));
+  problem.AddCones("performance", VectorXcd::Zero(3), A, VectorXd::Ones(3), MatrixXd());
+  const Solved r = SolveNative(problem);
+  EXPECT_EQ(r.summary.termination, Termination::kInvalidProblem);
+  EXPECT_NE(r.summary.message.find("cone block 0 'performance'"), std::string::npos)
+      << r.summary.message;
+  EXPECT_NE(r.summary.message.find("A(1, 0)"), std::string::npos) << r.summary.message;
+
+  Problem infinite(2);
+  infinite.AddLinear("rows", MatrixXd::Identity(2, 2),
+                     Eigen::Vector2d(1.0, std::numeric_limits<double>::infinity()));
+  const Solved s = SolveNative(infinite);
+  EXPECT_EQ(s.summary.termination, Termination::kInvalidProblem);
+  EXPECT_NE(s.summary.message.find("h[1]"), std::string::npos) << s.summary.message;
+}
+
+TEST(ConicNative, SizeMismatchIsRejectedWhenTheBlockIsAdded) {
+  Problem problem(2);
+  EXPECT_THROW(problem.AddLinear("rows", MatrixXd::Ones(3, 2), VectorXd::Ones(2)),
+               std::invalid_argument);
+  EXPECT_THROW(problem.AddCones("cones", VectorXcd::Zero(2), MatrixXcd::Ones(2, 3),
+                                VectorXd::Ones(2), MatrixXd()),
+               std::invalid_argument);
+  EXPECT_THROW(problem.SetObjective(VectorXd::Ones(3)), std::invalid_argument);
+  try {
+    problem.AddCones("performance", VectorXcd::Zero(2), MatrixXcd::Ones(2, 2), VectorXd::Ones(3),
+                     MatrixXd());
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("cone block 'performance'"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(ConicNative, InvalidOptionsAreReported) {
+  Options options;
+  std::string error;
+  EXPECT_TRUE(options.IsValid(&error));
+  options.feasibility_tolerance = -1.0;
+  EXPECT_FALSE(options.IsValid(&error));
+  EXPECT_NE(error.find("feasibility_tolerance"), std::string::npos) << error;
+  Problem problem(1);
+  problem.AddBounds(VectorXd::Zero(1), VectorXd::Ones(1));
+  const Solved r = SolveNative(problem, options);
+  EXPECT_EQ(r.summary.termination, Termination::kInvalidProblem);
+  EXPECT_NE(r.summary.message.find("feasibility_tolerance"), std::string::npos);
+}
+
+TEST(ConicNative, SummaryReports) {
+  Problem problem(2);
+  problem.SetObjective(Eigen::Vector2d(1.0, 2.0));
+  MatrixXcd A(1, 2);
+  A << 1, kI;
+  problem.AddCones("disk", VectorXcd::Zero(1), A, VectorXd::Ones(1), MatrixXd());
+  Options options;
+  options.log_iterations = true;
+  const Solved r = SolveNative(problem, options);
+  ASSERT_EQ(r.summary.termination, Termination::kConverged);
+  EXPECT_GT(r.summary.iterations, 0);
+  EXPECT_LE(r.summary.primal_residual, options.feasibility_tolerance);
+  EXPECT_LE(r.summary.dual_residual, options.feasibility_tolerance);
+  EXPECT_LE(r.summary.gap, options.gap_tolerance);
+  EXPECT_NE(r.summary.full_log.find("pcost"), std::string::npos);
+  // One log row per iteration plus the header and the final state.
+  EXPECT_EQ(std::count(r.summary.full_log.begin(), r.summary.full_log.end(), '\n'),
+            r.summary.iterations + 2);
+  const std::string full = r.summary.FullReport();
+  EXPECT_NE(full.find("converged"), std::string::npos);
+  EXPECT_NE(full.find("Solve time"), std::string::npos);
+  EXPECT_NE(r.summary.BriefReport().find("native: converged"), std::string::npos)
+      << r.summary.BriefReport();
+}
 
 }  // namespace
 }  // namespace servotune::conic

@@ -627,7 +627,8 @@ class NativeSolver {
   void Run(Solution* solution, Summary* summary);
 
  private:
-  static int ChunkCones(int n) { return std::clamp(4096 / std::max(n, 1), 32, 2048); }
+  // Cones per chunk: about 16k entries of G (128 kB) per chunk, in cache while a pass works on it.
+  static int ChunkCones(int n) { return std::clamp(16384 / std::max(n, 1), 32, 4096); }
 
   bool ChooseNormalEquations();
   bool StartingPoint(Summary* summary, Solution* solution);
@@ -861,6 +862,7 @@ void NativeSolver::Finish(Termination termination, const std::string& message, S
   summary->dual_residual = dres_;
   summary->gap = gap_;
   summary->full_log = log_;
+  if (normal_ != nullptr) summary->linear_solver = normal_->name();
   const int ml = G_.num_linear();
   solution->z_linear.resize(ml);
   solution->z_cones.resize(G_.num_cones(), 3);

@@ -165,6 +165,7 @@ std::string Summary::FullReport() const {
   row("Variables", std::to_string(num_variables));
   row("Linear rows", std::to_string(num_linear));
   row("Cones (Q^3)", std::to_string(num_cones));
+  if (!linear_solver.empty()) row("Linear solver", linear_solver);
   report += "\n";
   if (!full_log.empty()) report += full_log + "\n";
   row("Termination", TerminationName(termination));

@@ -64,6 +64,7 @@ struct Summary {
   int num_linear = 0;
   int num_cones = 0;
   std::string full_log;          // per-iteration table when Options::log_iterations
+  std::string linear_solver;     // native: how the normal equations were solved ("dense LLT", "CHOLMOD")
 
   bool IsSolutionUsable() const { return termination == Termination::kConverged; }
   std::string BriefReport() const;  // one line
