@@ -5,8 +5,10 @@
 //
 // CVXOPT runs in a /usr/bin/python3 subprocess on the same problem written to a temporary file
 // (tests/data/conic/make_problems.py --solve); its time is conelp's own, measured inside python, so
-// neither the interpreter start nor the file transfer is counted. The table of ratios is printed at
-// the end. Set SERVOTUNE_BENCH_SKIP_CVXOPT=1 to leave CVXOPT out (it takes minutes at m = 2.3e5).
+// neither the interpreter start nor the file transfer is counted. conelp runs at tolerance 1e-8
+// (it breaks down at the native default 1e-9 on some of these problems), which if anything favours
+// it. The table of ratios is printed at the end. Set SERVOTUNE_BENCH_SKIP_CVXOPT=1 to leave CVXOPT
+// out (it takes minutes at m = 2.3e5).
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -97,7 +99,7 @@ void BM_Cvxopt(benchmark::State& state) {
     return;
   }
   const std::string command = "/usr/bin/python3 " + std::string(SERVOTUNE_SOURCE_DIR) +
-                              "/tests/data/conic/make_problems.py --solve " + path;
+                              "/tests/data/conic/make_problems.py --tolerance 1e-8 --solve " + path;
   Measured measured;
   for (auto _ : state) {
     std::FILE* pipe = popen(command.c_str(), "r");

@@ -89,6 +89,8 @@ def solve_conelp(problem, tolerances=(1e-9, 1e-8, 1e-7)):
         try:
             result = solvers.conelp(c, G, h, dims)
         except (ValueError, ArithmeticError):
+            result = {"status": "unknown", "iterations": 0}
+            seconds = time.perf_counter() - start
             continue
         seconds = time.perf_counter() - start
         if result["status"] != "unknown":
@@ -159,9 +161,13 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--out", default=os.path.dirname(os.path.abspath(__file__)))
     parser.add_argument("--solve", help="solve this problem file with conelp and print JSON")
+    parser.add_argument("--tolerance", type=float,
+                        help="with --solve: conelp's abstol = reltol = feastol (default: the "
+                             "tightest of 1e-9, 1e-8, 1e-7 it reaches)")
     args = parser.parse_args()
     if args.solve:
-        status, objective, iterations, seconds = solve_conelp(read_problem(args.solve))
+        tolerances = (args.tolerance,) if args.tolerance else (1e-9, 1e-8, 1e-7)
+        status, objective, iterations, seconds = solve_conelp(read_problem(args.solve), tolerances)
         print(json.dumps({"status": status, "objective": objective, "iterations": iterations,
                           "solve_time_s": seconds}))
         return 0
