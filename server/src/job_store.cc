@@ -29,19 +29,21 @@ const char* JobStateName(JobState s) {
 
 namespace {
 
-// The schema this code reads and writes. A store written by a newer server is refused rather than
-// misread; an older one would be migrated here.
-constexpr int kSchemaVersion = 1;
+// The schema this code reads and writes. Version 1 kept the payload and result blobs inside the
+// jobs rows, so every state change rewrote them (SQLite rewrites a whole record on UPDATE, overflow
+// pages included); it is refused with a message rather than migrated. A store written by a newer
+// server is refused rather than misread.
+constexpr int kSchemaVersion = 2;
 
-// States are stored by name so the file reads well in the sqlite3 shell.
+// A jobs row holds only the small columns; the payload and result bytes live in tables of their own
+// so MarkRunning, Finish's state change and MarkPublished never touch a blob. A job without a
+// result has no results row. States are stored by name so the file reads well in the sqlite3 shell.
 constexpr const char* kSchema = R"sql(
-CREATE TABLE IF NOT EXISTS schema_version (version INTEGER NOT NULL);
-CREATE TABLE IF NOT EXISTS jobs (
+CREATE TABLE jobs (
   request_id       TEXT NOT NULL UNIQUE,
   client_id        TEXT NOT NULL,
   plugin           TEXT NOT NULL,
   payload_type     TEXT NOT NULL,
-  payload          BLOB NOT NULL,
   deadline_unix_ms INTEGER NOT NULL,
   priority         INTEGER NOT NULL,
   machine_id       TEXT NOT NULL,
@@ -51,26 +53,34 @@ CREATE TABLE IF NOT EXISTS jobs (
   message          TEXT NOT NULL DEFAULT '',
   field            TEXT NOT NULL DEFAULT '',
   result_type      TEXT NOT NULL DEFAULT '',
-  result           BLOB NOT NULL DEFAULT x'',
   published        INTEGER NOT NULL DEFAULT 0,
   attempts         INTEGER NOT NULL DEFAULT 0,
   accepted_unix_ms INTEGER NOT NULL,
   finished_unix_ms INTEGER NOT NULL DEFAULT 0
 );
-CREATE INDEX IF NOT EXISTS jobs_unfinished ON jobs (state)
+CREATE TABLE payloads (request_id TEXT PRIMARY KEY, bytes BLOB NOT NULL);
+CREATE TABLE results (request_id TEXT PRIMARY KEY, bytes BLOB NOT NULL);
+CREATE INDEX jobs_unfinished ON jobs (state)
   WHERE state IN ('accepted', 'running');
-CREATE INDEX IF NOT EXISTS jobs_unpublished ON jobs (finished_unix_ms)
+CREATE INDEX jobs_unpublished ON jobs (finished_unix_ms)
   WHERE published = 0 AND state NOT IN ('accepted', 'running');
-CREATE INDEX IF NOT EXISTS jobs_finished ON jobs (finished_unix_ms)
+CREATE INDEX jobs_finished ON jobs (finished_unix_ms)
   WHERE state NOT IN ('accepted', 'running');
 )sql";
 
-// Column list shared by every SELECT, in the order ReadRecord expects. The rowid (insertion order)
-// is what "oldest first" means.
-#define SERVOTUNE_JOB_COLUMNS                                                          \
-  "request_id, client_id, plugin, payload_type, payload, deadline_unix_ms, priority, " \
-  "machine_id, state, error_code, message, field, result_type, result, published, "    \
-  "attempts, accepted_unix_ms, finished_unix_ms"
+// Column list shared by every SELECT of whole records, in the order ReadRecord expects, with the
+// FROM clause that joins the blobs back. The rowid (insertion order) is what "oldest first" means.
+#define SERVOTUNE_JOB_COLUMNS                                                                     \
+  "j.request_id, j.client_id, j.plugin, j.payload_type, p.bytes, j.deadline_unix_ms, "            \
+  "j.priority, j.machine_id, j.state, j.error_code, j.message, j.field, j.result_type, r.bytes, " \
+  "j.published, j.attempts, j.accepted_unix_ms, j.finished_unix_ms "                              \
+  "FROM jobs j LEFT JOIN payloads p ON p.request_id = j.request_id "                              \
+  "LEFT JOIN results r ON r.request_id = j.request_id"
+
+// Every finished and published job that finished before ?1 (what PurgeFinishedBefore deletes).
+#define SERVOTUNE_PURGEABLE                                                 \
+  "SELECT request_id FROM jobs WHERE state NOT IN ('accepted', 'running') " \
+  "AND published = 1 AND finished_unix_ms < ?1"
 
 int64_t NowUnixMs() {
   return std::chrono::duration_cast<std::chrono::milliseconds>(
@@ -174,8 +184,9 @@ struct JobStore::Impl {
 
   // Cached prepared statements (SQLITE_PREPARE_PERSISTENT).
   Statement begin, commit, rollback;
-  Statement insert, select_one, set_running, finish, set_published, unfinished, unpublished,
-      count_by_state, purge;
+  Statement insert, insert_payload, insert_result, select_one, select_state, set_running, finish,
+      set_published, unfinished, unpublished, count_by_state, purge_payloads, purge_results,
+      purge_jobs;
 
   Status Error(int rc, std::string_view what) const {
     std::string message = "job store '" + path + "': " + std::string(what) + ": ";
@@ -253,22 +264,32 @@ struct JobStore::Impl {
   }
 
   // Why an UPDATE that expected an unfinished row changed nothing: unknown id, or already final.
+  // Reads the state column only, not the blobs.
   Status NotUpdatable(const std::string& request_id, std::string_view action) const {
-    auto existing = GetLocked(request_id);
-    if (!existing.ok()) return existing.status();
-    if (!existing->has_value()) {
+    StatementUse use(select_state);
+    use.Text(1, request_id);
+    const int rc = sqlite3_step(use.get());
+    if (rc == SQLITE_DONE) {
       return {StatusCode::kNotFound, "no request '" + request_id + "' in the job store",
               "request_id"};
     }
+    if (rc != SQLITE_ROW) return Error(rc, "reading request '" + request_id + "'");
     return {StatusCode::kInvalidArgument,
             "cannot " + std::string(action) + " request '" + request_id + "': it is already " +
-                JobStateName((*existing)->state),
+                ColumnText(use.get(), 0),
             "request_id"};
   }
 
   Status Transaction(const Statement& s, std::string_view what) const {
     StatementUse use(s);
     return Step(use, what);
+  }
+
+  // Commits when `st` is ok, rolls back otherwise; returns the first error.
+  Status End(Status st, std::string_view what) const {
+    if (st.ok()) st = Transaction(commit, what);
+    if (!st.ok()) Transaction(rollback, "rolling back");
+    return st;
   }
 };
 
@@ -294,6 +315,14 @@ StatusOr<std::unique_ptr<JobStore>> JobStore::Open(const std::string& path,
   // Another process (a second server, the sqlite3 shell) may hold the write lock briefly.
   sqlite3_busy_timeout(s.db, 5000);
 
+  // 16 KiB pages for a new store (an existing file keeps its own; SQLite cannot change it in WAL
+  // mode). A 7 MB blob is then ~450 overflow pages instead of ~1800, and the default checkpoint
+  // threshold of 1000 WAL pages becomes 16 MB instead of 4 MB, so a multi-megabyte request is not
+  // followed by a checkpoint at almost every commit. Measured by tests/bench/job_store_bench: the
+  // life of a 7 MB request with a 7 MB result takes ~33 ms instead of ~120 ms with 4 KiB pages; a
+  // 1 KB request ~1.3 ms instead of ~0.4 ms (more bytes per WAL frame). With 16 KiB pages a larger
+  // cache_size or another wal_autocheckpoint measured no better; both keep their defaults.
+  if (Status st = s.Exec("PRAGMA page_size=16384", "setting the page size"); !st.ok()) return st;
   // The first statement is where SQLite reads the file: a file that is not a database fails here.
   {
     sqlite3_stmt* stmt = nullptr;
@@ -321,7 +350,8 @@ StatusOr<std::unique_ptr<JobStore>> JobStore::Open(const std::string& path,
     return st;
   }
   if (Status st = s.Exec("BEGIN IMMEDIATE", "creating the schema"); !st.ok()) return st;
-  Status schema = s.Exec(kSchema, "creating the schema");
+  Status schema = s.Exec("CREATE TABLE IF NOT EXISTS schema_version (version INTEGER NOT NULL)",
+                         "creating the schema");
   int version = -1;
   if (schema.ok()) {
     sqlite3_stmt* stmt = nullptr;
@@ -334,15 +364,25 @@ StatusOr<std::unique_ptr<JobStore>> JobStore::Open(const std::string& path,
     }
     sqlite3_finalize(stmt);
   }
-  if (schema.ok() && version == 0) {
-    schema =
-        s.Exec("INSERT INTO schema_version (version) VALUES (1)", "writing the schema version");
+  if (schema.ok() && version == 0) {  // a new store
+    schema = s.Exec(kSchema, "creating the schema");
+    if (schema.ok()) {
+      schema = s.Exec(
+          ("INSERT INTO schema_version (version) VALUES (" + std::to_string(kSchemaVersion) + ")")
+              .c_str(),
+          "writing the schema version");
+    }
     version = kSchemaVersion;
   }
   if (schema.ok() && version != kSchemaVersion) {
-    schema = InvalidArgument("job_store", "job store '" + path + "' has schema version " +
-                                              std::to_string(version) + "; this server reads " +
-                                              std::to_string(kSchemaVersion));
+    std::string message = "job store '" + path + "' has schema version " + std::to_string(version) +
+                          "; this server reads version " + std::to_string(kSchemaVersion);
+    if (version < kSchemaVersion) {
+      message +=
+          " (version 1 kept payloads inside the jobs table and is not migrated: finish "
+          "its jobs with the older server, or move the file away to start a new store)";
+    }
+    schema = InvalidArgument("job_store", std::move(message));
   }
   if (!schema.ok()) {
     s.Exec("ROLLBACK", "rolling back");
@@ -358,27 +398,31 @@ StatusOr<std::unique_ptr<JobStore>> JobStore::Open(const std::string& path,
       {&s.commit, "COMMIT"},
       {&s.rollback, "ROLLBACK"},
       {&s.insert,
-       "INSERT OR IGNORE INTO jobs (request_id, client_id, plugin, payload_type, payload, "
+       "INSERT OR IGNORE INTO jobs (request_id, client_id, plugin, payload_type, "
        "deadline_unix_ms, priority, machine_id, state, accepted_unix_ms) "
-       "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, 'accepted', ?9)"},
-      {&s.select_one, "SELECT " SERVOTUNE_JOB_COLUMNS " FROM jobs WHERE request_id = ?1"},
+       "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, 'accepted', ?8)"},
+      {&s.insert_payload, "INSERT INTO payloads (request_id, bytes) VALUES (?1, ?2)"},
+      // REPLACE: a results row left by a job that was purged and accepted again cannot block it.
+      {&s.insert_result, "INSERT OR REPLACE INTO results (request_id, bytes) VALUES (?1, ?2)"},
+      {&s.select_one, "SELECT " SERVOTUNE_JOB_COLUMNS " WHERE j.request_id = ?1"},
+      {&s.select_state, "SELECT state FROM jobs WHERE request_id = ?1"},
       {&s.set_running,
        "UPDATE jobs SET state = 'running', attempts = attempts + 1 "
        "WHERE request_id = ?1 AND state IN ('accepted', 'running')"},
       {&s.finish,
        "UPDATE jobs SET state = ?2, error_code = ?3, message = ?4, field = ?5, result_type = ?6, "
-       "result = ?7, published = 0, finished_unix_ms = ?8 "
+       "published = 0, finished_unix_ms = ?7 "
        "WHERE request_id = ?1 AND state IN ('accepted', 'running')"},
       {&s.set_published, "UPDATE jobs SET published = 1 WHERE request_id = ?1"},
       {&s.unfinished, "SELECT " SERVOTUNE_JOB_COLUMNS
-                      " FROM jobs WHERE state IN ('accepted', 'running') ORDER BY rowid"},
+                      " WHERE j.state IN ('accepted', 'running') ORDER BY j.rowid"},
       {&s.unpublished, "SELECT " SERVOTUNE_JOB_COLUMNS
-                       " FROM jobs WHERE published = 0 AND state NOT IN ('accepted', 'running') "
-                       "ORDER BY finished_unix_ms, rowid"},
+                       " WHERE j.published = 0 AND j.state NOT IN ('accepted', 'running') "
+                       "ORDER BY j.finished_unix_ms, j.rowid"},
       {&s.count_by_state, "SELECT state, COUNT(*) FROM jobs GROUP BY state ORDER BY state"},
-      {&s.purge,
-       "DELETE FROM jobs WHERE state NOT IN ('accepted', 'running') AND published = 1 "
-       "AND finished_unix_ms < ?1"},
+      {&s.purge_payloads, "DELETE FROM payloads WHERE request_id IN (" SERVOTUNE_PURGEABLE ")"},
+      {&s.purge_results, "DELETE FROM results WHERE request_id IN (" SERVOTUNE_PURGEABLE ")"},
+      {&s.purge_jobs, "DELETE FROM jobs WHERE request_id IN (" SERVOTUNE_PURGEABLE ")"},
   };
   for (const auto& [stmt, sql] : statements) {
     rc = stmt->Prepare(s.db, sql);
@@ -395,9 +439,10 @@ StatusOr<JobStore::AcceptOutcome> JobStore::Accept(const JobRecord& request) {
   }
   Impl& s = *impl_;
   std::lock_guard<std::mutex> lock(s.mu);
-  // INSERT OR IGNORE then SELECT in one write transaction: of two servers accepting the same id,
-  // one inserts and both read the same first record.
+  // INSERT OR IGNORE then (for a duplicate) SELECT in one write transaction: of two servers
+  // accepting the same id, one inserts and both get the same first record.
   if (Status st = s.Transaction(s.begin, "starting a transaction"); !st.ok()) return st;
+  const std::string what = "accepting request '" + request.request_id + "'";
   AcceptOutcome outcome;
   Status st;
   {
@@ -406,15 +451,33 @@ StatusOr<JobStore::AcceptOutcome> JobStore::Accept(const JobRecord& request) {
     use.Text(2, request.client_id);
     use.Text(3, request.plugin);
     use.Text(4, request.payload_type);
-    use.Blob(5, request.payload);
-    use.Int(6, request.deadline_unix_ms);
-    use.Int(7, request.priority);
-    use.Text(8, request.machine_id);
-    use.Int(9, request.accepted_unix_ms != 0 ? request.accepted_unix_ms : NowUnixMs());
-    st = s.Step(use, "accepting request '" + request.request_id + "'");
+    use.Int(5, request.deadline_unix_ms);
+    use.Int(6, request.priority);
+    use.Text(7, request.machine_id);
+    outcome.record.accepted_unix_ms =
+        request.accepted_unix_ms != 0 ? request.accepted_unix_ms : NowUnixMs();
+    use.Int(8, outcome.record.accepted_unix_ms);
+    st = s.Step(use, what);
     outcome.is_new = st.ok() && sqlite3_changes(s.db) == 1;
   }
-  if (st.ok()) {
+  if (outcome.is_new) {
+    StatementUse use(s.insert_payload);
+    use.Text(1, request.request_id);
+    use.Blob(2, request.payload);
+    st = s.Step(use, what);
+  }
+  if (st.ok() && outcome.is_new) {
+    // What was just inserted, without reading the payload back.
+    JobRecord& r = outcome.record;
+    r.request_id = request.request_id;
+    r.client_id = request.client_id;
+    r.plugin = request.plugin;
+    r.payload_type = request.payload_type;
+    r.payload = request.payload;
+    r.deadline_unix_ms = request.deadline_unix_ms;
+    r.priority = request.priority;
+    r.machine_id = request.machine_id;
+  } else if (st.ok()) {
     auto stored = s.GetLocked(request.request_id);
     if (!stored.ok()) {
       st = stored.status();
@@ -425,10 +488,9 @@ StatusOr<JobStore::AcceptOutcome> JobStore::Accept(const JobRecord& request) {
       outcome.record = std::move(**stored);
     }
   }
-  if (st.ok()) st = s.Transaction(s.commit, "committing request '" + request.request_id + "'");
-  if (!st.ok()) {
-    s.Transaction(s.rollback, "rolling back");
-    return st;
+  if (Status end = s.End(std::move(st), "committing request '" + request.request_id + "'");
+      !end.ok()) {
+    return end;
   }
   return outcome;
 }
@@ -452,18 +514,30 @@ Status JobStore::Finish(const std::string& request_id, JobState state, int32_t e
   }
   Impl& s = *impl_;
   std::lock_guard<std::mutex> lock(s.mu);
-  StatementUse use(s.finish);
-  use.Text(1, request_id);
-  use.Text(2, JobStateName(state));
-  use.Int(3, error_code);
-  use.Text(4, message);
-  use.Text(5, field);
-  use.Text(6, result_type);
-  use.Blob(7, result);
-  use.Int(8, NowUnixMs());
-  if (Status st = s.Step(use, "finishing request '" + request_id + "'"); !st.ok()) return st;
-  if (sqlite3_changes(s.db) == 0) return s.NotUpdatable(request_id, "finish");
-  return Status::Ok();
+  const std::string what = "finishing request '" + request_id + "'";
+  if (Status st = s.Transaction(s.begin, "starting a transaction"); !st.ok()) return st;
+  Status st;
+  bool finished = false;
+  {
+    StatementUse use(s.finish);
+    use.Text(1, request_id);
+    use.Text(2, JobStateName(state));
+    use.Int(3, error_code);
+    use.Text(4, message);
+    use.Text(5, field);
+    use.Text(6, result_type);
+    use.Int(7, NowUnixMs());
+    st = s.Step(use, what);
+    finished = st.ok() && sqlite3_changes(s.db) == 1;
+  }
+  if (finished && !result.empty()) {
+    StatementUse use(s.insert_result);
+    use.Text(1, request_id);
+    use.Blob(2, result);
+    st = s.Step(use, what);
+  }
+  if (st.ok() && !finished) st = s.NotUpdatable(request_id, "finish");
+  return s.End(std::move(st), what);
 }
 
 Status JobStore::MarkPublished(const std::string& request_id) {
@@ -519,9 +593,16 @@ StatusOr<std::vector<std::pair<JobState, int64_t>>> JobStore::CountByState() con
 Status JobStore::PurgeFinishedBefore(int64_t unix_ms) {
   Impl& s = *impl_;
   std::lock_guard<std::mutex> lock(s.mu);
-  StatementUse use(s.purge);
-  use.Int(1, unix_ms);
-  return s.Step(use, "purging finished requests");
+  if (Status st = s.Transaction(s.begin, "starting a transaction"); !st.ok()) return st;
+  Status st;
+  // The blobs first: their rows are found through the jobs rows deleted last.
+  for (const Statement* purge : {&s.purge_payloads, &s.purge_results, &s.purge_jobs}) {
+    StatementUse use(*purge);
+    use.Int(1, unix_ms);
+    st = s.Step(use, "purging finished requests");
+    if (!st.ok()) break;
+  }
+  return s.End(std::move(st), "purging finished requests");
 }
 
 }  // namespace servotune::server

@@ -1,8 +1,8 @@
 # Fault tests of the server core: crashing, hanging and cancelled plugins in supervised workers.
 
-# The globs in tests/CMakeLists.txt and tests/bench make job_store_test and worker_pool_bench but link
-# only the SDK; they also need the server core. tests/bench is added after this folder, so the link is
-# deferred to the end of tests/.
+# The globs in tests/CMakeLists.txt and tests/bench make job_store_test, worker_pool_bench and
+# job_store_bench but link only the SDK; they also need the server core. tests/bench is added after
+# this folder, so the link is deferred to the end of tests/.
 function(servotune_link_server_core_tests)
   if(TARGET job_store_test)
     target_link_libraries(job_store_test PRIVATE servotune_server_core)
@@ -10,6 +10,9 @@ function(servotune_link_server_core_tests)
   if(TARGET worker_pool_bench)
     target_link_libraries(worker_pool_bench PRIVATE servotune_server_core)
     add_dependencies(worker_pool_bench servotune-worker servotune_plugin_test_noop)
+  endif()
+  if(TARGET job_store_bench)
+    target_link_libraries(job_store_bench PRIVATE servotune_server_core)
   endif()
 endfunction()
 cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR}/tests CALL servotune_link_server_core_tests)

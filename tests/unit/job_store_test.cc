@@ -72,6 +72,24 @@ std::string RandomBytes(size_t n, uint32_t seed) {
   return s;
 }
 
+// The single integer a query returns, read with a connection of the test's own (-1 on error).
+int64_t Count(sqlite3* db, const char* sql) {
+  sqlite3_stmt* stmt = nullptr;
+  int64_t n = -1;
+  if (sqlite3_prepare_v2(db, sql, -1, &stmt, nullptr) == SQLITE_OK &&
+      sqlite3_step(stmt) == SQLITE_ROW) {
+    n = sqlite3_column_int64(stmt, 0);
+  }
+  sqlite3_finalize(stmt);
+  return n;
+}
+
+int64_t TableCount(sqlite3* db, const std::string& table) {
+  return Count(
+      db, ("SELECT COUNT(*) FROM sqlite_schema WHERE type = 'table' AND name = '" + table + "'")
+              .c_str());
+}
+
 TEST_F(JobStoreTest, AcceptThenGetReturnsTheRequestAsAccepted) {
   auto store = OpenStore();
   ASSERT_NE(store, nullptr);
@@ -328,13 +346,145 @@ TEST_F(JobStoreTest, NewerSchemaVersionIsRefused) {
   { ASSERT_NE(OpenStore(), nullptr); }
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
-  ASSERT_EQ(sqlite3_exec(db, "UPDATE schema_version SET version = 2", nullptr, nullptr, nullptr),
+  ASSERT_EQ(sqlite3_exec(db, "UPDATE schema_version SET version = 99", nullptr, nullptr, nullptr),
             SQLITE_OK);
   sqlite3_close(db);
   auto store = JobStore::Open(path_);
   ASSERT_FALSE(store.ok());
-  EXPECT_NE(store.status().message().find("schema version 2"), std::string::npos)
+  EXPECT_NE(store.status().message().find("schema version 99"), std::string::npos)
       << store.status().message();
+}
+
+// A version 1 store (payload and result inside the jobs rows), made here with that version's
+// schema, is refused with the file, its version and the version this server reads; it is left as
+// it was.
+TEST_F(JobStoreTest, VersionOneStoreIsRefusedNamingTheFileAndBothVersions) {
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db,
+                         "PRAGMA journal_mode=WAL;"
+                         "CREATE TABLE schema_version (version INTEGER NOT NULL);"
+                         "INSERT INTO schema_version VALUES (1);"
+                         "CREATE TABLE jobs (request_id TEXT NOT NULL UNIQUE, client_id TEXT, "
+                         "plugin TEXT, payload_type TEXT, payload BLOB, deadline_unix_ms INTEGER, "
+                         "priority INTEGER, machine_id TEXT, state TEXT, error_code INTEGER, "
+                         "message TEXT, field TEXT, result_type TEXT, result BLOB, "
+                         "published INTEGER, attempts INTEGER, accepted_unix_ms INTEGER, "
+                         "finished_unix_ms INTEGER);"
+                         "INSERT INTO jobs VALUES ('old', 'c', 'p', 't', x'01', 0, 0, 'm', "
+                         "'accepted', 0, '', '', '', x'', 0, 0, 1, 0);",
+                         nullptr, nullptr, nullptr),
+            SQLITE_OK);
+  sqlite3_close(db);
+
+  auto store = JobStore::Open(path_);
+  ASSERT_FALSE(store.ok());
+  EXPECT_EQ(store.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(store.status().field(), "job_store");
+  const std::string& message = store.status().message();
+  EXPECT_NE(message.find(path_), std::string::npos) << message;
+  EXPECT_NE(message.find("schema version 1;"), std::string::npos) << message;
+  EXPECT_NE(message.find("reads version 2"), std::string::npos) << message;
+
+  // Nothing was added to the old file.
+  ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
+  EXPECT_EQ(TableCount(db, "payloads"), 0);
+  EXPECT_EQ(Count(db, "SELECT COUNT(*) FROM jobs"), 1);
+  sqlite3_close(db);
+}
+
+// State changes touch only the jobs row: after each one the 10 MB payload (and, once finished, the
+// 10 MB result) reads back byte for byte, also from a reopened store.
+TEST_F(JobStoreTest, StateChangesAfterATenMegabyteAcceptKeepTheBlobs) {
+  const std::string payload = RandomBytes(10u << 20, 4);
+  const std::string result = RandomBytes(10u << 20, 5);
+  {
+    auto store = OpenStore();
+    ASSERT_NE(store, nullptr);
+    auto accepted = store->Accept(Request("big", payload));
+    ASSERT_TRUE(accepted.ok()) << accepted.status().ToString();
+    EXPECT_TRUE(accepted->record.payload == payload);
+    ASSERT_TRUE(store->MarkRunning("big").ok());
+    auto running = store->Get("big");
+    ASSERT_TRUE(running.ok() && running->has_value());
+    EXPECT_EQ((*running)->state, JobState::kRunning);
+    EXPECT_TRUE((*running)->payload == payload);
+    EXPECT_EQ((*running)->result, "");
+
+    ASSERT_TRUE(store->Finish("big", JobState::kDone, 0, "", "", "T", result).ok());
+    // A refused second Finish keeps the first result.
+    EXPECT_FALSE(store->Finish("big", JobState::kDone, 0, "", "", "T", "other").ok());
+    ASSERT_TRUE(store->MarkPublished("big").ok());
+  }
+  auto store = OpenStore();
+  ASSERT_NE(store, nullptr);
+  auto got = store->Get("big");
+  ASSERT_TRUE(got.ok() && got->has_value());
+  EXPECT_EQ((*got)->state, JobState::kDone);
+  EXPECT_TRUE((*got)->published);
+  EXPECT_EQ((*got)->attempts, 1);
+  EXPECT_TRUE((*got)->payload == payload);
+  EXPECT_TRUE((*got)->result == result);
+}
+
+// New stores get 16 KiB pages (tests/bench/job_store_bench: multi-megabyte blobs are ~4x faster
+// than with 4 KiB pages); a file that already has pages keeps its page size and still works.
+TEST_F(JobStoreTest, NewStoresUseSixteenKibPagesAndExistingFilesKeepTheirs) {
+  { ASSERT_NE(OpenStore(), nullptr); }
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
+  EXPECT_EQ(Count(db, "PRAGMA page_size"), 16384);
+  sqlite3_close(db);
+
+  const std::string other = (dir_ / "small_pages.sqlite").string();
+  ASSERT_EQ(sqlite3_open(other.c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db, "PRAGMA page_size=4096; CREATE TABLE unrelated (x INTEGER)", nullptr,
+                         nullptr, nullptr),
+            SQLITE_OK);
+  sqlite3_close(db);
+  {
+    auto store = JobStore::Open(other);
+    ASSERT_TRUE(store.ok()) << store.status().ToString();
+    const std::string payload = RandomBytes(100000, 8);
+    ASSERT_TRUE((*store)->Accept(Request("p", payload)).ok());
+    EXPECT_TRUE((*(*store)->Get("p"))->payload == payload);
+  }
+  ASSERT_EQ(sqlite3_open(other.c_str(), &db), SQLITE_OK);
+  EXPECT_EQ(Count(db, "PRAGMA page_size"), 4096);
+  sqlite3_close(db);
+}
+
+// Purging a job deletes its payload and result rows with it; the blobs of jobs that are kept stay.
+TEST_F(JobStoreTest, PurgeDeletesTheBlobsOfPurgedJobs) {
+  auto store = OpenStore();
+  ASSERT_NE(store, nullptr);
+  for (const char* id : {"gone", "kept-unpublished", "kept-running"}) {
+    ASSERT_TRUE(store->Accept(Request(id, RandomBytes(1u << 20, 6))).ok());
+  }
+  ASSERT_TRUE(
+      store->Finish("gone", JobState::kDone, 0, "", "", "T", RandomBytes(1u << 20, 7)).ok());
+  ASSERT_TRUE(store->MarkPublished("gone").ok());
+  ASSERT_TRUE(store->Finish("kept-unpublished", JobState::kDone, 0, "", "", "T", "r").ok());
+  ASSERT_TRUE(store->MarkRunning("kept-running").ok());
+  const int64_t cutoff = (*store->Get("gone"))->finished_unix_ms + 1;
+  ASSERT_TRUE(store->PurgeFinishedBefore(cutoff).ok());
+
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
+  EXPECT_EQ(Count(db, "SELECT COUNT(*) FROM jobs WHERE request_id = 'gone'"), 0);
+  EXPECT_EQ(Count(db, "SELECT COUNT(*) FROM payloads WHERE request_id = 'gone'"), 0);
+  EXPECT_EQ(Count(db, "SELECT COUNT(*) FROM results WHERE request_id = 'gone'"), 0);
+  EXPECT_EQ(Count(db, "SELECT COUNT(*) FROM payloads"), 2);
+  EXPECT_EQ(Count(db, "SELECT COUNT(*) FROM results"), 1);
+  sqlite3_close(db);
+  EXPECT_TRUE((*store->Get("kept-running"))->payload == RandomBytes(1u << 20, 6));
+  EXPECT_EQ((*store->Get("kept-unpublished"))->result, "r");
+
+  // The purged id can be accepted again as a new request.
+  auto again = store->Accept(Request("gone", "new payload"));
+  ASSERT_TRUE(again.ok()) << again.status().ToString();
+  EXPECT_TRUE(again->is_new);
+  EXPECT_EQ((*store->Get("gone"))->payload, "new payload");
 }
 
 // A child process accepts requests and reports each id the store acknowledged over a pipe; it is
