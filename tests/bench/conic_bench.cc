@@ -10,6 +10,7 @@
 // it. The table of ratios is printed at the end. Set SERVOTUNE_BENCH_SKIP_CVXOPT=1 to leave CVXOPT
 // out (it takes minutes at m = 2.3e5).
 #include <benchmark/benchmark.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
@@ -91,7 +92,8 @@ void BM_Cvxopt(benchmark::State& state) {
     return;
   }
   const std::string path = std::string(SERVOTUNE_BINARY_DIR) + "/conic_bench_problem_" +
-                           std::to_string(n) + "_" + std::to_string(m) + ".txt";
+                           std::to_string(n) + "_" + std::to_string(m) + "_" +
+                           std::to_string(getpid()) + ".txt";
   if (!testing::WriteProblemFile(ProblemFor(n, m), path)) {
     state.SkipWithError(("cannot write " + path).c_str());
     for (auto _ : state) {

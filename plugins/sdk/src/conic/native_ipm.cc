@@ -16,10 +16,16 @@
 //
 // Linear algebra: every Newton system reduces to the normal equations (G' W^-2 G) dx = r. With few
 // variables (n) and many cones (m) the n x n Schur complement is formed as a sum of per-cone rank-3
-// terms, (W^-1 G)'(W^-1 G), one GEMM-like rank update per chunk of cones; the rows of G are read
-// from the problem's blocks chunk by chunk (no copy of G is kept), so each pass over the data
-// touches G once while it is in cache. Dense Eigen LLT when n is small; CHOLMOD (of A A' with A =
-// (W^-1 G)') when n is large and G is sparse.
+// terms, (W^-1 G)'(W^-1 G), one symmetric rank update (SYRK) per chunk of cones; G is processed
+// chunk by chunk (a real copy in chunk order is kept up to kMaxCopiedEntries, else the rows are
+// converted from the problem's complex blocks on the fly), so each pass touches a chunk of G while
+// it is in cache. Dense Eigen LLT when n is small; CHOLMOD (of A A' with A = (W^-1 G)') when n is
+// large and G is sparse.
+//
+// Accuracy near the solution (W^-2 grows like 1/mu there): the slack step ds comes from the primal
+// equation, not from W^2 dz; right-hand sides s + (small) are split so that W^-2 s = z is used
+// exactly; and refinement works on corrections (see CompleteSolve). With these the default 1e-9
+// tolerances are reached; without them the residuals stalled near 1e-7.
 //
 // Free variables: every x is free, and G may be rank deficient (a variable that no constraint
 // touches, or dependent columns), which makes G' W^-2 G singular. As ECOS does for its KKT system
@@ -675,7 +681,7 @@ class NativeSolver {
 
   Clock::time_point solve_start_;
   std::string log_;
-  double pres_ = 0, dres_ = 0, gap_ = 0, pcost_ = 0;
+  double pres_ = 0, dres_ = 0, gap_ = 0;
   int iterations_ = 0;
 };
 
@@ -964,7 +970,6 @@ void NativeSolver::Run(Solution* solution, Summary* summary) {
     pres_ = rz_.norm() / it_.tau / resz0;
     dres_ = rx_.norm() / it_.tau / resx0;
     gap_ = relgap;
-    pcost_ = pcost;
     LogRow(iteration, pcost, dcost, gap, pres_, dres_, step, sigma);
     const double merit =
         std::max({pres_ / feastol, dres_ / feastol, relgap / options_.gap_tolerance});
