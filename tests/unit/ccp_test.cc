@@ -144,6 +144,65 @@ TEST(Ccp, TrustRegionRejectsInfeasibleStepsAndKeepsTheObjectiveMonotone) {
   EXPECT_GE(summary.final_objective, -disk.c.norm() - 1e-6);
 }
 
+// The crescent with its concave constraint spread over a grid: |x| >= rho_k for K points, with
+// rho_k = 1 - 0.5 ((k - k*) / K)^2 <= 1, equal to 1 only at k*. The feasible set, and so the
+// optimum (sqrt(15)/4, 1/4), is the crescent's; each convex subproblem is screened.
+class GridCrescent : public Crescent {
+ public:
+  static constexpr int kPoints = 20000, kPeak = 7400;
+  GridCrescent() : rho_(kPoints) {
+    for (int k = 0; k < kPoints; ++k) rho_[k] = 1 - 0.5 * std::pow(double(k - kPeak) / kPoints, 2);
+  }
+  int grid_size() const override { return kPoints; }
+  Status ConvexifyOnPoints(const VectorXd& x_k, std::span<const int> points,
+                           conic::Problem* p) override {
+    p->SetObjective(Eigen::Vector2d(0, 1));
+    const Eigen::RowVector2d n = (x_k / x_k.norm()).transpose();
+    MatrixXd G(points.size(), 2);
+    VectorXd h(points.size());
+    for (size_t i = 0; i < points.size(); ++i) {
+      G.row(i) = -n;  // -(x_k/|x_k|)'x <= -rho_k
+      h[i] = -rho_[points[i]];
+    }
+    p->AddLinear("outside circles", std::move(G), std::move(h));
+    AddCone(p, "disk", cd(0, -0.5), Eigen::Vector2cd(1, I), 1.0, VectorXd::Zero(2));
+    return Status::Ok();
+  }
+  void SubproblemViolation(const VectorXd& x_k, const VectorXd& x,
+                           Eigen::Ref<VectorXd> violation) override {
+    violation = (rho_.array() - (x_k / x_k.norm()).dot(x)).max(0.0).matrix();
+  }
+
+ private:
+  VectorXd rho_;
+};
+
+TEST(Ccp, ScreenedSubproblemsGiveTheUnscreenedAnswer) {
+  GridCrescent grid;
+  Options options;
+  options.relative_tolerance = 1e-10;
+  options.initial_trust_radius = 10.0;
+  VectorXd x_screened = Eigen::Vector2d(0.3, 1.3);
+  Summary screened;
+  Solve(options, grid, &x_screened, &screened);
+  ASSERT_EQ(screened.termination, Termination::kConverged) << screened.FullReport();
+  EXPECT_NEAR(x_screened[0], std::sqrt(15.0) / 4, 1e-6);
+  EXPECT_NEAR(x_screened[1], 0.25, 1e-6);
+  for (const IterationLog& e : screened.log) {
+    EXPECT_GT(e.screening_rounds, 0);
+    EXPECT_LT(e.working_set_size, GridCrescent::kPoints / 10);
+  }
+  // Without screening the engine calls Convexify, which for this class is the crescent itself
+  // (the one binding circle): the same optimum.
+  options.use_screening = false;
+  VectorXd x_plain = Eigen::Vector2d(0.3, 1.3);
+  Summary plain;
+  Solve(options, grid, &x_plain, &plain);
+  ASSERT_EQ(plain.termination, Termination::kConverged) << plain.FullReport();
+  EXPECT_LT((x_plain - x_screened).lpNorm<Eigen::Infinity>(), 1e-6);
+  EXPECT_EQ(plain.log.front().working_set_size, 0);
+}
+
 TEST(Ccp, RejectsBadInput) {
   Crescent crescent;
   VectorXd x = Eigen::Vector3d(0, 0, 0);
