@@ -319,9 +319,10 @@ StatusOr<std::unique_ptr<JobStore>> JobStore::Open(const std::string& path,
   // mode). A 7 MB blob is then ~450 overflow pages instead of ~1800, and the default checkpoint
   // threshold of 1000 WAL pages becomes 16 MB instead of 4 MB, so a multi-megabyte request is not
   // followed by a checkpoint at almost every commit. Measured by tests/bench/job_store_bench: the
-  // life of a 7 MB request with a 7 MB result takes ~33 ms instead of ~120 ms with 4 KiB pages; a
-  // 1 KB request ~1.3 ms instead of ~0.4 ms (more bytes per WAL frame). With 16 KiB pages a larger
-  // cache_size or another wal_autocheckpoint measured no better; both keep their defaults.
+  // life of a 7 MB request with a 7 MB result takes ~33 ms instead of 120-160 ms with 4 KiB pages;
+  // a 1 KB request 1.1-1.3 ms instead of 0.4-0.6 ms (4x the bytes per WAL frame; the time is I/O
+  // wait, not CPU). With 16 KiB pages a larger cache_size, or a wal_autocheckpoint of 250 or 4000
+  // pages, measured no better; both keep their defaults.
   if (Status st = s.Exec("PRAGMA page_size=16384", "setting the page size"); !st.ok()) return st;
   // The first statement is where SQLite reads the file: a file that is not a database fails here.
   {
