@@ -1,22 +1,25 @@
 // The Ipopt backend of conic::Solve: the conic problem as a smooth NLP (nlp/solver.h).
 //
 // Each modulus cone |u_j| <= t_j, u_j = a_j + A_j x (complex), t_j = b_j + g_j'x, becomes
-//   q_j(x) = Re(u_j)^2 + Im(u_j)^2 - t_j^2 <= 0   and   t_j >= 0,
-// which together describe the same set: the squared form alone also admits the mirrored cone
-// t_j <= -|u_j|. Where g_j = 0 the second row is the constant b_j >= 0 and is checked once instead.
-// Linear rows stay as they are. Derivatives are exact:
-//   dq_j/dx = 2 Re(u_j) Re(A_j) + 2 Im(u_j) Im(A_j) - 2 t_j g_j'                     (Jacobian row)
-//   sum_j mu_j hess q_j = 2 Re(A)' diag(mu) Re(A) + 2 Im(A)' diag(mu) Im(A) - 2 g' diag(mu) g,
-// the Hessian of the Lagrangian (the objective and the other rows are linear), constant in x.
+//   phi_j(x) = rho_j - t_j <= delta,   rho_j = sqrt(Re(u_j)^2 + Im(u_j)^2 + delta^2),
+// a smoothed cone: convex, with d(phi_j)/dt_j = -1 everywhere, and between the cone and the cone
+// shifted by delta (|u_j| <= rho_j <= t_j + delta, and |u| <= t implies rho <= t + delta). delta is
+// 0.1 * feasibility_tolerance * the data scale, so the violation stays below the tolerance.
+// Why not the squared form |u_j|^2 - t_j^2 <= 0 with t_j >= 0: its gradient vanishes at the apex
+// u_j = 0, t_j = 0 (no constraint qualification), and Ipopt converged to such an apex that was not
+// optimal (a random 5-variable, 10-cone problem, 7e-5 above the optimum); no smooth single function
+// of the cone is regular at its apex, the smoothed one is regular everywhere.
+// Linear rows stay as they are. Derivatives are exact (D_j = (Re A_j; Im A_j), w_j = D_j'(Re u_j,
+// Im u_j)):
+//   d(phi_j)/dx = w_j' / rho_j - g_j'                                                (Jacobian row)
+//   sum_j mu_j hess phi_j = sum_j mu_j (D_j'D_j / rho_j - w_j w_j' / rho_j^3),
+// the Hessian of the Lagrangian (the objective and the linear rows contribute nothing).
 //
-// Multipliers: Ipopt's Lagrangian is c'x + lambda'G x + sum_j (mu_j q_j + nu_j t_j) with mu_j >= 0,
-// nu_j <= 0. The conic dual with slack s_j = (t_j, Re u_j, Im u_j) in Q^3 and stationarity
-// c + G'z_lin - sum_j (z_t g_j + Re(A_j)' z_re + Im(A_j)' z_im) = 0 (the convention of the native
-// backend) is then
-//   z_lin = lambda,  z_j = (2 mu_j t_j - nu_j, -2 mu_j Re u_j, -2 mu_j Im u_j),
-// which lies in Q^3 (|z_re, z_im| = 2 mu_j |u_j| <= 2 mu_j t_j <= z_t). At a cone whose apex is
-// active (u_j = 0, t_j = 0) q_j has a zero gradient: mu_j grows without bound and the direction of
-// z_j is determined only approximately there.
+// Multipliers: Ipopt's Lagrangian is c'x + lambda'G x + sum_j mu_j phi_j, mu_j >= 0. The conic dual
+// with slack s_j = (t_j, Re u_j, Im u_j) in Q^3 and stationarity
+// c + G'z_lin - sum_j (z_t g_j + Re(A_j)' z_re + Im(A_j)' z_im) = 0 (the native backend's) is
+//   z_lin = lambda,  z_j = mu_j (1, -Re u_j / rho_j, -Im u_j / rho_j),
+// in Q^3 by construction (|u_j| / rho_j <= 1).
 #include "conic/ipopt_backend.h"
 
 #include <algorithm>
@@ -24,6 +27,8 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <memory>
+#include <vector>
 
 #include "servotune/sdk/nlp/solver.h"
 
@@ -81,22 +86,19 @@ struct SmoothConeBlock {
   const ConeBlock* block;
   Eigen::VectorXd a_re, a_im;
   Eigen::MatrixXd A_re, A_im;
-  bool has_g;                  // g != 0 somewhere in the block
-  std::vector<int> columns;    // variables that appear in A or g (the q-row pattern)
-  std::vector<int> g_columns;  // variables that appear in g (the t-row pattern)
-  std::vector<int> t_rows;     // cones j with g_j != 0, which get a row t_j >= 0
-  int q_row_offset = 0;        // first NLP row of q_j
-  int t_row_offset = 0;        // first NLP row of the t rows
-  int q_value_offset = 0;      // first Jacobian entry of the q rows (column-major within block)
+  bool has_g;                // g != 0 somewhere in the block
+  std::vector<int> columns;  // variables that appear in A or g (the row pattern)
+  int row_offset = 0;        // first NLP row of phi_j
+  int value_offset = 0;      // first Jacobian entry of the block (column-major within it)
   // Evaluated at the cached x:
-  Eigen::VectorXd u_re, u_im, t;
+  Eigen::VectorXd u_re, u_im, t, rho;
 };
 
-// The NLP of the reformulation, with u and t cached for the last x.
+// The NLP of the reformulation, with u, t and rho cached for the last x.
 class SmoothReformulation {
  public:
-  explicit SmoothReformulation(const Problem& problem)
-      : problem_(problem), n_(problem.num_variables()) {
+  SmoothReformulation(const Problem& problem, double delta)
+      : problem_(problem), n_(problem.num_variables()), delta_(delta) {
     int row = 0;
     // Linear rows: exact per-row patterns, constant values.
     for (const LinearBlock& block : problem.linear_blocks()) {
@@ -112,7 +114,6 @@ class SmoothReformulation {
       }
     }
     num_linear_values_ = pattern_.size();
-    // q rows.
     for (const ConeBlock& block : problem.cone_blocks()) {
       SmoothConeBlock s;
       s.block = &block;
@@ -122,36 +123,19 @@ class SmoothReformulation {
       s.A_im = block.A.imag();
       s.has_g = !block.g.isZero(0.0);
       for (int c = 0; c < n_; ++c) {
-        const bool in_g = !block.g.col(c).isZero(0.0);
-        if (in_g) s.g_columns.push_back(c);
-        if (in_g || !block.A.col(c).isZero(0.0)) s.columns.push_back(c);
+        if (!block.g.col(c).isZero(0.0) || !block.A.col(c).isZero(0.0)) s.columns.push_back(c);
       }
-      s.q_row_offset = row;
-      s.q_value_offset = pattern_.size();
+      s.row_offset = row;
+      s.value_offset = pattern_.size();
       for (int c : s.columns) {
         for (int j = 0; j < block.size(); ++j) pattern_.Add(row + j, c);
       }
       for (int j = 0; j < block.size(); ++j) {
         lower_.push_back(-kInf);
-        upper_.push_back(0.0);
+        upper_.push_back(delta_);  // rho_j - t_j <= delta
       }
       row += block.size();
       cones_.push_back(std::move(s));
-    }
-    // t rows (constant Jacobian).
-    for (SmoothConeBlock& s : cones_) {
-      s.t_row_offset = row;
-      for (int j = 0; j < s.block->size(); ++j) {
-        if (s.has_g && !s.block->g.row(j).isZero(0.0)) s.t_rows.push_back(j);
-      }
-      for (int k = 0; k < static_cast<int>(s.t_rows.size()); ++k, ++row) {
-        for (int c : s.g_columns) {
-          pattern_.Add(row, c);
-          t_values_.push_back(s.block->g(s.t_rows[k], c));
-        }
-        lower_.push_back(-s.block->b[s.t_rows[k]]);  // b + g'x >= 0  <=>  g'x >= -b
-        upper_.push_back(kInf);
-      }
     }
     num_rows_ = row;
   }
@@ -182,15 +166,15 @@ class SmoothReformulation {
       Jacobian(x, v);
       return true;
     };
-    p.dense_hessian = [this](const Eigen::VectorXd&, double, const Eigen::VectorXd& lambda,
+    p.dense_hessian = [this](const Eigen::VectorXd& x, double, const Eigen::VectorXd& lambda,
                              Eigen::MatrixXd* h) {
-      Hessian(lambda, h);
+      Hessian(x, lambda, h);
       return true;
     };
     return p;
   }
 
-  // u and t of every cone at x (cached).
+  // u, t and rho of every cone at x (cached).
   void Evaluate(const Eigen::VectorXd& x) {
     if (have_x_ && x == x_) return;
     x_ = x;
@@ -202,6 +186,7 @@ class SmoothReformulation {
       s.u_im += s.a_im;
       s.t = s.block->b;
       if (s.has_g) s.t.noalias() += s.block->g * x;
+      s.rho = (s.u_re.array().square() + s.u_im.array().square() + delta_ * delta_).sqrt();
     }
   }
 
@@ -213,13 +198,7 @@ class SmoothReformulation {
       row += block.size();
     }
     Evaluate(x);
-    for (const SmoothConeBlock& s : cones_) {
-      c.segment(s.q_row_offset, s.block->size()) =
-          s.u_re.cwiseAbs2() + s.u_im.cwiseAbs2() - s.t.cwiseAbs2();
-      for (int k = 0; k < static_cast<int>(s.t_rows.size()); ++k) {
-        c[s.t_row_offset + k] = s.t[s.t_rows[k]] - s.block->b[s.t_rows[k]];  // g_j'x
-      }
-    }
+    for (const SmoothConeBlock& s : cones_) c.segment(s.row_offset, s.block->size()) = s.rho - s.t;
   }
 
   void Jacobian(const Eigen::VectorXd& x, Eigen::Ref<Eigen::VectorXd> v) {
@@ -228,44 +207,47 @@ class SmoothReformulation {
     Evaluate(x);
     for (const SmoothConeBlock& s : cones_) {
       const int m = s.block->size();
-      int offset = s.q_value_offset;
+      int offset = s.value_offset;
       for (int c : s.columns) {  // column-major within the block: contiguous writes
         auto column = v.segment(offset, m);
-        column = 2.0 * (s.u_re.cwiseProduct(s.A_re.col(c)) + s.u_im.cwiseProduct(s.A_im.col(c)));
-        if (s.has_g) column -= 2.0 * s.t.cwiseProduct(s.block->g.col(c));
+        column = (s.u_re.cwiseProduct(s.A_re.col(c)) + s.u_im.cwiseProduct(s.A_im.col(c)))
+                     .cwiseQuotient(s.rho);
+        if (s.has_g) column -= s.block->g.col(c);
         offset += m;
       }
     }
-    v.tail(t_values_.size()) =
-        Eigen::Map<const Eigen::VectorXd>(t_values_.data(), t_values_.size());
   }
 
-  void Hessian(const Eigen::VectorXd& lambda, Eigen::MatrixXd* h) {
+  void Hessian(const Eigen::VectorXd& x, const Eigen::VectorXd& lambda, Eigen::MatrixXd* h) {
+    Evaluate(x);
     h->setZero();
     for (const SmoothConeBlock& s : cones_) {
-      const auto mu = lambda.segment(s.q_row_offset, s.block->size());
-      weighted_.noalias() = mu.asDiagonal() * s.A_re;
-      h->noalias() += 2.0 * s.A_re.transpose() * weighted_;
-      weighted_.noalias() = mu.asDiagonal() * s.A_im;
-      h->noalias() += 2.0 * s.A_im.transpose() * weighted_;
-      if (s.has_g) {
-        weighted_.noalias() = mu.asDiagonal() * s.block->g;
-        h->noalias() -= 2.0 * s.block->g.transpose() * weighted_;
-      }
+      const auto mu = lambda.segment(s.row_offset, s.block->size());
+      const Eigen::VectorXd mu_rho = mu.cwiseQuotient(s.rho);
+      weighted_.noalias() = mu_rho.asDiagonal() * s.A_re;
+      h->noalias() += s.A_re.transpose() * weighted_;
+      weighted_.noalias() = mu_rho.asDiagonal() * s.A_im;
+      h->noalias() += s.A_im.transpose() * weighted_;
+      // - W' diag(mu / rho^3) W,  W = diag(Re u) Re A + diag(Im u) Im A.
+      w_.noalias() = s.u_re.asDiagonal() * s.A_re;
+      w_.noalias() += s.u_im.asDiagonal() * s.A_im;
+      weighted_.noalias() = mu_rho.cwiseQuotient(s.rho.cwiseAbs2()).asDiagonal() * w_;
+      h->noalias() -= w_.transpose() * weighted_;
     }
   }
 
   const Problem& problem_;
   const int n_;
+  const double delta_;
   nlp::SparsityPattern pattern_;
   std::vector<double> lower_, upper_;
-  std::vector<double> linear_values_, t_values_;
+  std::vector<double> linear_values_;
   int num_linear_values_ = 0;
   int num_rows_ = 0;
   std::vector<SmoothConeBlock> cones_;
   Eigen::VectorXd x_;
   bool have_x_ = false;
-  Eigen::MatrixXd weighted_;
+  Eigen::MatrixXd weighted_, w_;
 };
 
 // The scale of the data, for the relative residuals: 1 + the largest right-hand side.
@@ -327,8 +309,6 @@ void SolveWithIpopt(const Options& options, const Problem& problem, Solution* so
     }
   }
 
-  SmoothReformulation reformulation(problem);
-  const nlp::Problem nlp_problem = reformulation.ToNlp();
   nlp::Options nlp_options;
   nlp_options.max_iterations = options.max_iterations;
   nlp_options.tolerance =
@@ -336,22 +316,43 @@ void SolveWithIpopt(const Options& options, const Problem& problem, Solution* so
   nlp_options.constraint_tolerance = options.feasibility_tolerance;
   nlp_options.acceptable_tolerance = std::max(nlp_options.tolerance, 1e-7);
   nlp_options.adaptive_barrier = true;
-  // No bound relaxation: a relaxed q_j <= eps admits |u_j| - t_j up to sqrt(eps) at a cone's apex.
+  // No bound relaxation: the smoothing already uses the feasibility budget.
   nlp_options.relax_bounds = false;
   nlp_options.hessian = nlp::HessianMode::kExact;
   nlp_options.log_iterations = options.log_iterations;
-  if (options.time_limit_s > 0) {
-    nlp_options.time_limit_s = std::max(1e-6, options.time_limit_s - Seconds(start));
-  }
-  const double setup_s = Seconds(start);
 
+  // Continuation on delta: the curvature of phi_j is 1/rho_j <= 1/delta, so a tiny delta from the
+  // start (x = 0 may sit on an apex) stalls Ipopt; solve with delta = 1e-2, 1e-6, ... of the data
+  // scale first, each stage starting from the previous answer. A stage that finds the (larger)
+  // smoothed set infeasible or the objective unbounded decides the problem.
+  const double scale = DataScale(problem);
+  const double final_delta = 0.1 * options.feasibility_tolerance * scale;
+  std::vector<double> deltas;
+  for (double d = 1e-2 * scale; d > 1e3 * final_delta; d *= 1e-4) deltas.push_back(d);
+  deltas.push_back(final_delta);
+  std::unique_ptr<SmoothReformulation> reformulation;
   nlp::Solution nlp_solution;
   nlp::Summary nlp_summary;
-  nlp::Solve(nlp_options, nlp_problem, Eigen::VectorXd::Zero(n), &nlp_solution, &nlp_summary);
-  summary->setup_time_s = prior_setup_s + setup_s + nlp_summary.setup_time_s;
-  summary->solve_time_s = nlp_summary.solve_time_s;
-  summary->iterations = nlp_summary.iterations;
-  summary->full_log = nlp_summary.full_log;
+  Eigen::VectorXd x0 = Eigen::VectorXd::Zero(n);
+  summary->setup_time_s = prior_setup_s + Seconds(start);
+  for (size_t stage = 0; stage < deltas.size(); ++stage) {
+    const Clock::time_point stage_start = Clock::now();
+    reformulation = std::make_unique<SmoothReformulation>(problem, deltas[stage]);
+    const nlp::Problem nlp_problem = reformulation->ToNlp();
+    if (options.time_limit_s > 0) {
+      nlp_options.time_limit_s = std::max(1e-6, options.time_limit_s - Seconds(start));
+    }
+    summary->setup_time_s += Seconds(stage_start);
+    nlp::Solve(nlp_options, nlp_problem, x0, &nlp_solution, &nlp_summary);
+    summary->setup_time_s += nlp_summary.setup_time_s;
+    summary->solve_time_s += nlp_summary.solve_time_s;
+    summary->iterations += nlp_summary.iterations;
+    if (!nlp_summary.full_log.empty()) {
+      summary->full_log += Format("smoothing delta = %.3e\n", deltas[stage]) + nlp_summary.full_log;
+    }
+    if (!nlp_summary.IsSolutionUsable() || nlp_solution.x.size() != n) break;
+    x0 = nlp_solution.x;
+  }
 
   switch (nlp_summary.termination) {
     case nlp::Termination::kConverged:
@@ -389,13 +390,13 @@ void SolveWithIpopt(const Options& options, const Problem& problem, Solution* so
   solution->x = nlp_solution.x.size() == n ? nlp_solution.x : Eigen::VectorXd::Zero(n);
   solution->objective = problem.objective().dot(solution->x);
   summary->objective = solution->objective;
-  if (nlp_solution.lambda.size() != reformulation.num_rows()) return;
+  if (nlp_solution.lambda.size() != reformulation->num_rows()) return;
 
   // Conic multipliers from Ipopt's (see the top of this file).
   const Eigen::VectorXd& lambda = nlp_solution.lambda;
   solution->z_linear = lambda.head(problem.num_linear());
   solution->z_cones.resize(problem.num_cones(), 3);
-  reformulation.Evaluate(solution->x);
+  reformulation->Evaluate(solution->x);
   Eigen::VectorXd residual = problem.objective();  // c + G'z - sum_j D_j' z_j
   double dual_objective = 0.0;                     // -h'z - sum_j <s0_j, z_j>
   int row = 0;
@@ -406,17 +407,13 @@ void SolveWithIpopt(const Options& options, const Problem& problem, Solution* so
     row += block.size();
   }
   int cone = 0;
-  for (const SmoothConeBlock& s : reformulation.cones()) {
+  for (const SmoothConeBlock& s : reformulation->cones()) {
     const int m = s.block->size();
-    const auto mu = lambda.segment(s.q_row_offset, m);
-    Eigen::VectorXd nu = Eigen::VectorXd::Zero(m);
-    for (int k = 0; k < static_cast<int>(s.t_rows.size()); ++k) {
-      nu[s.t_rows[k]] = lambda[s.t_row_offset + k];
-    }
+    const auto mu = lambda.segment(s.row_offset, m);
     auto z = solution->z_cones.middleRows(cone, m);
-    z.col(0) = 2.0 * mu.cwiseProduct(s.t) - nu;
-    z.col(1) = -2.0 * mu.cwiseProduct(s.u_re);
-    z.col(2) = -2.0 * mu.cwiseProduct(s.u_im);
+    z.col(0) = mu;
+    z.col(1) = -mu.cwiseProduct(s.u_re).cwiseQuotient(s.rho);
+    z.col(2) = -mu.cwiseProduct(s.u_im).cwiseQuotient(s.rho);
     residual.noalias() -= s.block->g.transpose() * z.col(0);
     residual.noalias() -= s.A_re.transpose() * z.col(1);
     residual.noalias() -= s.A_im.transpose() * z.col(2);

@@ -460,14 +460,15 @@ void Solve(const Options& options, const Problem& problem, const Eigen::VectorXd
   ipopt.SetNumericValue("acceptable_tol", options.acceptable_tolerance);
   ipopt.SetNumericValue("acceptable_constr_viol_tol",
                         std::max(100 * options.constraint_tolerance, 1e-8));
-  // Ipopt relaxes every bound by bound_relax_factor * max(1, |bound|) for robustness; keep that well
-  // inside the constraint tolerance.
-  ipopt.SetNumericValue("bound_relax_factor",
-                        options.relax_bounds ? std::min(1e-8, 0.1 * options.constraint_tolerance)
-                                             : 0.0);
+  // Ipopt relaxes every bound by bound_relax_factor * max(1, |bound|) for robustness; keep that
+  // well inside the constraint tolerance.
+  ipopt.SetNumericValue(
+      "bound_relax_factor",
+      options.relax_bounds ? std::min(1e-8, 0.1 * options.constraint_tolerance) : 0.0);
   ipopt.SetStringValue("mu_strategy", options.adaptive_barrier ? "adaptive" : "monotone");
   ipopt.SetStringValue("hessian_approximation", exact_hessian ? "exact" : "limited-memory");
   ipopt.SetIntegerValue("limited_memory_max_history", options.limited_memory_history);
+  if (options.minimum_fill_ordering) ipopt.SetIntegerValue("mumps_pivot_order", 2);  // AMF
   if (options.check_derivatives) {
     ipopt.SetStringValue("derivative_test", exact_hessian ? "second-order" : "first-order");
   }

@@ -34,8 +34,8 @@ struct Options {
   double tolerance = 1e-8;             // Ipopt tol: relative KKT error (scaled)
   double constraint_tolerance = 1e-8;  // Ipopt constr_viol_tol: absolute, in the units of c and x
   // Ipopt relaxes each bound by min(1e-8, 0.1 * constraint_tolerance) * max(1, |bound|) (its
-  // bound_relax_factor), which helps on degenerate problems; a solution may then sit that far outside
-  // a bound. false: no relaxation.
+  // bound_relax_factor), which helps on degenerate problems; a solution may then sit that far
+  // outside a bound. false: no relaxation.
   bool relax_bounds = true;
   double acceptable_tolerance = 1e-6;  // Ipopt acceptable_tol
   double time_limit_s = 0.0;           // wall clock; 0 = none
@@ -44,8 +44,12 @@ struct Options {
   // Ipopt's barrier update: false = monotone (Fiacco-McCormick; Ipopt's default, robust for
   // nonconvex problems), true = adaptive (fewer iterations on convex problems).
   bool adaptive_barrier = false;
-  bool check_derivatives =
-      false;                    // Ipopt derivative_test at the start (prints when print_level > 0)
+  // MUMPS fill-reducing ordering: approximate minimum fill (AMF) instead of MUMPS's automatic
+  // choice, which here picks PORD and, on problems with many rows over a few dense columns (the
+  // conic reformulation), builds dense fronts: 100x slower at 3000 cones.
+  bool minimum_fill_ordering = true;
+  // Ipopt's derivative_test at the start (its findings print when print_level > 0).
+  bool check_derivatives = false;
   int print_level = 0;          // Ipopt console output, 0..12
   bool log_iterations = false;  // keep a per-iteration table in Summary::full_log
 
