@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <complex>
+#include <cstdio>
 #include <random>
 
 #include "../../plugins/sdk/src/conic/ipopt_backend.h"  // internal: the backend called directly
@@ -258,8 +259,10 @@ INSTANTIATE_TEST_SUITE_P(
                       RandomCase{60, 60, 9, true}, RandomCase{60, 200, 10, false},
                       RandomCase{2, 30000, 11, true}, RandomCase{8, 10000, 12, true}),
     [](const ::testing::TestParamInfo<RandomCase>& info) {
-      return "n" + std::to_string(info.param.n) + "_m" + std::to_string(info.param.m) +
-             (info.param.with_g ? "_g" : "");
+      char name[64];  // snprintf: GCC 12 warns falsely (-Wrestrict) on "n" + std::string
+      std::snprintf(name, sizeof name, "n%d_m%d%s", info.param.n, info.param.m,
+                    info.param.with_g ? "_g" : "");
+      return std::string(name);
     });
 
 TEST(ConicIpopt, DetectsAnInfeasibleProblem) {
