@@ -6,21 +6,15 @@
 #include <cstdio>
 #include <limits>
 
+#include "core/report_text.h"
+
 namespace servotune::ccp {
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using ::servotune::internal::Clock;
+using ::servotune::internal::Format;
+using ::servotune::internal::Seconds;
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-double Seconds(Clock::time_point since) {
-  return std::chrono::duration<double>(Clock::now() - since).count();
-}
-
-std::string Format(const char* format, auto... args) {
-  char buffer[512];
-  std::snprintf(buffer, sizeof buffer, format, args...);
-  return buffer;
-}
 
 }  // namespace
 

@@ -7,20 +7,14 @@
 #include <cstdio>
 #include <limits>
 
+#include "core/report_text.h"
+
 namespace servotune::ccp {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double Seconds(Clock::time_point since) {
-  return std::chrono::duration<double>(Clock::now() - since).count();
-}
-
-std::string Format(const char* format, auto... args) {
-  char buffer[512];
-  std::snprintf(buffer, sizeof buffer, format, args...);
-  return buffer;
-}
+using ::servotune::internal::Clock;
+using ::servotune::internal::Format;
+using ::servotune::internal::Seconds;
 
 // Trust-region scale s_i: > 0 and finite = bounded variable; the rest are left free.
 bool Bounded(double scale) { return scale > 0 && std::isfinite(scale); }

@@ -6,20 +6,14 @@
 #include <cstdio>
 #include <numeric>
 
+#include "core/report_text.h"
+
 namespace servotune::ccp {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double Seconds(Clock::time_point since) {
-  return std::chrono::duration<double>(Clock::now() - since).count();
-}
-
-std::string Format(const char* format, auto... args) {
-  char buffer[256];
-  std::snprintf(buffer, sizeof buffer, format, args...);
-  return buffer;
-}
+using ::servotune::internal::Clock;
+using ::servotune::internal::Format;
+using ::servotune::internal::Seconds;
 
 // The points that join the working set: the violated points outside it, local maxima of the
 // violation over the grid first (one per violated region, so a round covers many regions), then

@@ -30,23 +30,16 @@
 #include <memory>
 #include <vector>
 
+#include "core/report_text.h"
 #include "servotune/sdk/nlp/solver.h"
 
 namespace servotune::conic::internal {
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using ::servotune::internal::Clock;
+using ::servotune::internal::Format;
+using ::servotune::internal::Seconds;
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-double Seconds(Clock::time_point since) {
-  return std::chrono::duration<double>(Clock::now() - since).count();
-}
-
-std::string Format(const char* format, auto... args) {
-  char buffer[256];
-  std::snprintf(buffer, sizeof buffer, format, args...);
-  return buffer;
-}
 
 // The first non-finite entry of M, as "name(i, j) is not finite", or "" when all are finite.
 template <typename Matrix>

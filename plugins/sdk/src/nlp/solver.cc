@@ -11,25 +11,19 @@
 #include <exception>
 #include <limits>
 
+#include "core/report_text.h"
+
 namespace servotune::nlp {
 namespace {
 
 using Ipopt::Index;
 using Ipopt::Number;
-using Clock = std::chrono::steady_clock;
+using ::servotune::internal::Clock;
+using ::servotune::internal::Format;
+using ::servotune::internal::Seconds;
 
 // Ipopt reads bounds beyond +-1e19 (its nlp_{lower,upper}_bound_inf) as absent.
 constexpr double kIpoptInfinity = 1e19;
-
-double Seconds(Clock::time_point since) {
-  return std::chrono::duration<double>(Clock::now() - since).count();
-}
-
-std::string Format(const char* format, auto... args) {
-  char buffer[256];
-  std::snprintf(buffer, sizeof buffer, format, args...);
-  return buffer;
-}
 
 double IpoptBound(double v) { return std::clamp(v, -kIpoptInfinity, kIpoptInfinity); }
 
