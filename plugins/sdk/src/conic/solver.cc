@@ -10,15 +10,12 @@
 
 #include "conic/ipopt_backend.h"
 #include "conic/native_ipm.h"
+#include "core/report_text.h"
 
 namespace servotune::conic {
 namespace {
 
-std::string Format(const char* format, double value) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof(buffer), format, value);
-  return buffer;
-}
+using servotune::internal::Format;
 
 // The first non-finite entry of a matrix, as "name(i, j) = nan" (or "name[i] = inf" for vectors).
 template <typename Matrix>
