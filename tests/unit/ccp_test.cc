@@ -338,9 +338,10 @@ TEST(Screening, ReturnsTheFullGridSolutionWithAFractionOfThePoints) {
   constexpr int K = 200000;
   MinimaxFir fir(K);
   ScreeningOptions options;
-  // Tight, as the minimax optimum x moves ~1e3 times the objective's error.
+  // Tight, as the minimax optimum x moves ~1e3 times the objective's error. 1e-10 is as tight as
+  // the native solver goes on this problem: at 1e-11 a 4182-point round ends numerical_failure.
   options.violation_tolerance = 1e-10;
-  options.solver.feasibility_tolerance = options.solver.gap_tolerance = 1e-11;
+  options.solver.feasibility_tolerance = options.solver.gap_tolerance = 1e-10;
   conic::Solution screened;
   ScreeningSummary summary;
   SolveScreened(options, fir, &screened, &summary);
