@@ -62,6 +62,19 @@ StatusOr<Connection> Connect(milliseconds discovery, const std::string& plugin =
   return Connection{std::move(*client), std::move(*server)};
 }
 
+// Connect (tracking `id`) and wait until some server has said something of request `id`; a request
+// no server knows is NOT_FOUND. Used by `watch` and `result`.
+StatusOr<Connection> ConnectToKnownRequest(const std::string& id, double timeout_s) {
+  auto connection = Connect(Ms(std::min(timeout_s, kDefaultDiscoveryS)), {}, id);
+  if (!connection.ok()) return connection.status();
+  auto known = connection->client->WaitForAnyStatus(id, kStatusSettle);
+  if (!known.ok()) return known.status();
+  if (!*known) {
+    return Status(StatusCode::kNotFound, "no request '" + id + "' is known to the servers", "id");
+  }
+  return connection;
+}
+
 // Writes the result of a complete request (WriteResult), or returns the error it ended with.
 Status WriteOutcome(const CommandLine& cl, const bus::RequestProgress& p) {
   if (Status st = p.status->error(); !st.ok()) return st;
@@ -204,14 +217,9 @@ int RunWatch(int argc, char** argv) {
   const std::string id = cl->positional[0];
   auto timeout = TimeoutSeconds(*cl, kDefaultWaitS);
   if (!timeout.ok()) return Fail(timeout.status());
-  auto connection = Connect(Ms(std::min(*timeout, kDefaultDiscoveryS)), {}, id);
+  auto connection = ConnectToKnownRequest(id, *timeout);
   if (!connection.ok()) return Fail(connection.status());
   bus::DesignClient& client = *connection->client;
-  auto known = client.WaitForAnyStatus(id, kStatusSettle);
-  if (!known.ok()) return Fail(known.status());
-  if (!*known) {
-    return Fail({StatusCode::kNotFound, "no request '" + id + "' is known to the servers", "id"});
-  }
   const bool tty = isatty(STDOUT_FILENO);
   auto done = client.Wait(id, Ms(*timeout), [&](const bus::DesignStatus& s) {
     if (tty) {
@@ -233,14 +241,9 @@ int RunResult(int argc, char** argv) {
   const std::string id = cl->positional[0];
   auto timeout = TimeoutSeconds(*cl, cl->Has("wait") ? kDefaultWaitS : kDefaultDiscoveryS);
   if (!timeout.ok()) return Fail(timeout.status());
-  auto connection = Connect(Ms(std::min(*timeout, kDefaultDiscoveryS)), {}, id);
+  auto connection = ConnectToKnownRequest(id, *timeout);
   if (!connection.ok()) return Fail(connection.status());
   bus::DesignClient& client = *connection->client;
-  auto known = client.WaitForAnyStatus(id, kStatusSettle);
-  if (!known.ok()) return Fail(known.status());
-  if (!*known) {
-    return Fail({StatusCode::kNotFound, "no request '" + id + "' is known to the servers", "id"});
-  }
   const bus::RequestProgress* now = client.Find(id);
   if (!now->complete() && !cl->Has("wait") && !IsFinal(now->status->state)) {
     return Fail({StatusCode::kUnavailable, "request '" + id + "' is " +
