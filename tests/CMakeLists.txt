@@ -18,8 +18,10 @@ foreach(t ${unit_tests})
 endforeach()
 
 add_subdirectory(plugins)  # test-only plugins for the server's fault and integration tests
-foreach(dir analysis integration fault bench)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+# Every other tests/<folder> with a CMakeLists.txt (one per plugin, plus integration, fault, bench).
+file(GLOB test_dirs LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir ${test_dirs})
+  if(NOT dir STREQUAL "plugins" AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
 endforeach()
