@@ -22,6 +22,32 @@ std::unique_ptr<google::protobuf::Message> NewMessage(const std::string& type) {
   return prototype ? std::unique_ptr<google::protobuf::Message>(prototype->New()) : nullptr;
 }
 
+const google::protobuf::FieldDescriptor* StringField(const google::protobuf::Message& m,
+                                                     const char* name) {
+  const auto* f = m.GetDescriptor()->FindFieldByName(name);
+  return f != nullptr && f->type() == google::protobuf::FieldDescriptor::TYPE_STRING &&
+                 !f->is_repeated()
+             ? f
+             : nullptr;
+}
+
+// A result with a top-level `bool feasible` that is false is a design without a solution: the
+// result is still written (it says what failed and what to relax, in `explanation` when it has
+// one), and the command ends with kInfeasible (exit 3) so scripts see it.
+Status DesignVerdict(const google::protobuf::Message& m) {
+  const auto* feasible = m.GetDescriptor()->FindFieldByName("feasible");
+  if (feasible == nullptr || feasible->type() != google::protobuf::FieldDescriptor::TYPE_BOOL ||
+      feasible->is_repeated() || m.GetReflection()->GetBool(m, feasible)) {
+    return {};
+  }
+  std::string why = "the design is infeasible";
+  if (const auto* e = StringField(m, "explanation"); e != nullptr) {
+    const std::string text = m.GetReflection()->GetString(m, e);
+    if (!text.empty()) why += ": " + text;
+  }
+  return {StatusCode::kInfeasible, why, "feasible"};
+}
+
 }  // namespace
 
 StatusOr<std::string> ReadInputFile(const std::string& path, const std::string& field) {
@@ -38,19 +64,19 @@ Status WriteResult(const CommandLine& cl, const std::string& message_type,
   if (!json.ok()) return json.status();
   if (!cl.Has("out")) {
     std::cout << *json << "\n";
-    return {};
+    auto message = NewMessage(message_type);
+    return message->ParseFromString(bytes) ? DesignVerdict(*message) : Status{};
   }
   std::ofstream f(cl.Value("out"));
   if (!(f << *json << "\n")) {
     return InvalidArgument("--out", "cannot write '" + cl.Value("out") + "'");
   }
   auto message = NewMessage(message_type);
-  const auto* report = message->GetDescriptor()->FindFieldByName("report");
-  if (report != nullptr && report->type() == google::protobuf::FieldDescriptor::TYPE_STRING &&
-      !report->is_repeated() && message->ParseFromString(bytes)) {
+  if (!message->ParseFromString(bytes)) return {};
+  if (const auto* report = StringField(*message, "report")) {
     std::cout << message->GetReflection()->GetString(*message, report);
   }
-  return {};
+  return DesignVerdict(*message);
 }
 
 StatusOr<std::string> JsonToPayload(const std::string& message_type, const std::string& json,
