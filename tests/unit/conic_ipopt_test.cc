@@ -257,7 +257,8 @@ INSTANTIATE_TEST_SUITE_P(
                       RandomCase{5, 10, 6, true} /* optimum on a cone's apex */,
                       RandomCase{12, 300, 7, true}, RandomCase{33, 300, 8, true},
                       RandomCase{60, 60, 9, true}, RandomCase{60, 200, 10, false},
-                      RandomCase{2, 30000, 11, true}, RandomCase{8, 10000, 12, true}),
+                      RandomCase{2, 30000, 11, true}, RandomCase{8, 10000, 12, true},
+                      RandomCase{1, 100000, 13, true}),
     [](const ::testing::TestParamInfo<RandomCase>& info) {
       char name[64];  // snprintf: GCC 12 warns falsely (-Wrestrict) on "n" + std::string
       std::snprintf(name, sizeof name, "n%d_m%d%s", info.param.n, info.param.m,
