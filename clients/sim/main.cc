@@ -1,0 +1,201 @@
+// servotune-sim: simulated machine controllers (DESIGN.md §7).
+//
+//   servotune-sim ilc --plant-file beam.json [--trials 20] [--structure full|diagonal]
+//                 [--differentiator multirate_zoh|backward] [--mode basis|lifted]
+//                 [--basis position,velocity,acceleration,snap] [--local | --server]
+//                 [--out run.json] [--plugin-dir dir] [--timeout-s s]
+//
+// --local (the default) loads the ilc plugin into this process exactly as `servotune design
+// --local` does; --server sends every trial's update to servotuned over the DDS bus and waits for
+// its result. Exit codes as the CLI's: 0 ok, 2 bad input, 3 failed update, 4 no server / timeout.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "bus/design_client.h"
+#include "ilc_trials.h"
+#include "servotune/sdk/json.h"
+#include "servotune/sdk/plugin_loader.h"
+#include "simulated_machine.h"
+
+namespace servotune::sim {
+namespace {
+
+int ExitCode(const Status& s) {
+  switch (s.code()) {
+    case StatusCode::kOk:
+      return 0;
+    case StatusCode::kInvalidArgument:
+    case StatusCode::kNotFound:
+      return 2;
+    case StatusCode::kUnavailable:
+    case StatusCode::kDeadlineExceeded:
+      return 4;
+    default:
+      return 3;
+  }
+}
+
+int Fail(const Status& s) {
+  std::cerr << "servotune-sim: " << s.ToString() << "\n";
+  return ExitCode(s);
+}
+
+std::vector<std::string> Split(const std::string& text) {
+  std::vector<std::string> parts;
+  std::stringstream ss(text);
+  for (std::string part; std::getline(ss, part, ',');) {
+    if (!part.empty()) parts.push_back(part);
+  }
+  return parts;
+}
+
+StatusOr<v1::IlcResult> ParseResult(const std::string& bytes) {
+  v1::IlcResult result;
+  if (!result.ParseFromString(bytes)) {
+    return Status(StatusCode::kInternal, "the result is not a valid servotune.v1.IlcResult");
+  }
+  if (!result.feasible()) {
+    return Status(StatusCode::kInfeasible, "the update failed: " + result.explanation());
+  }
+  return result;
+}
+
+// The plugin in this process (clients/cli/design_command.cc does the same).
+StatusOr<Designer> LocalDesigner(const std::string& plugin_dir,
+                                 std::shared_ptr<plugin::PluginSet>* keep) {
+  *keep = std::make_shared<plugin::PluginSet>(plugin::LoadPluginDirectory(plugin_dir));
+  const plugin::LoadedPlugin* p = (*keep)->Find("ilc");
+  if (p == nullptr) {
+    return Status(StatusCode::kNotFound, "no plugin 'ilc' in " + plugin_dir, "--plugin-dir");
+  }
+  return Designer([p](const v1::IlcRequest& request) -> StatusOr<v1::IlcResult> {
+    plugin::RunOutcome outcome = p->Run(request.SerializeAsString());
+    if (!outcome.status.ok()) return outcome.status;
+    return ParseResult(outcome.result);
+  });
+}
+
+// Every update through servotuned: submit, wait for the result, forget.
+StatusOr<Designer> ServerDesigner(double timeout_s, std::shared_ptr<bus::DesignClient>* keep) {
+  auto client = bus::DesignClient::Open(bus::BusOptions{});
+  if (!client.ok()) return client.status();
+  const auto discovery =
+      std::chrono::milliseconds(static_cast<int64_t>(std::min(timeout_s, 10.0) * 1000));
+  auto server = (*client)->WaitForServer(discovery, "ilc");
+  if (!server.ok()) return server.status();
+  const bus::PluginDescription* described = server->FindPlugin("ilc");
+  if (described == nullptr) {
+    return Status(StatusCode::kNotFound, "server " + server->server_id + " has no plugin 'ilc'",
+                  "plugin");
+  }
+  *keep = std::shared_ptr<bus::DesignClient>(std::move(*client));
+  bus::DesignClient* c = keep->get();
+  const std::string payload_type = described->request_type;
+  const auto timeout = std::chrono::milliseconds(static_cast<int64_t>(timeout_s * 1000));
+  return Designer([c, payload_type, timeout](const v1::IlcRequest& r) -> StatusOr<v1::IlcResult> {
+    bus::DesignRequest request;
+    request.request_id = bus::NewRequestId(c->client_id());
+    request.client_id = c->client_id();
+    request.plugin = "ilc";
+    request.payload_type = payload_type;
+    request.payload = r.SerializeAsString();
+    if (Status s = c->Submit(request); !s.ok()) return s;
+    auto done = c->Wait(request.request_id, timeout);
+    if (!done.ok()) return done.status();
+    c->Forget(request.request_id);
+    if (Status s = done->status->error(); !s.ok()) return s;
+    return ParseResult(done->result->payload);
+  });
+}
+
+int RunIlc(int argc, char** argv) {
+  std::map<std::string, std::string> values;
+  std::map<std::string, bool> flags;
+  const std::vector<std::string> valued = {"plant-file", "trials", "structure", "differentiator",
+                                           "mode",       "basis",  "out",       "plugin-dir",
+                                           "timeout-s"};
+  for (int i = 2; i < argc; ++i) {
+    std::string arg = argv[i];
+    if (arg.rfind("--", 0) != 0) return Fail(InvalidArgument(arg, "unexpected argument"));
+    arg = arg.substr(2);
+    if (arg == "local" || arg == "server") {
+      flags[arg] = true;
+      continue;
+    }
+    if (std::find(valued.begin(), valued.end(), arg) == valued.end()) {
+      return Fail(InvalidArgument("--" + arg, "unknown option"));
+    }
+    if (i + 1 >= argc) return Fail(InvalidArgument("--" + arg, "needs a value"));
+    values[arg] = argv[++i];
+  }
+  if (flags["local"] && flags["server"]) {
+    return Fail(InvalidArgument("--local/--server", "give at most one of --local and --server"));
+  }
+  if (!values.count("plant-file"))
+    return Fail(InvalidArgument("--plant-file", "a plant file is needed"));
+  v1::IlcSimPlant plant;
+  if (Status s = ReadJsonFile(values["plant-file"], &plant); !s.ok()) return Fail(s);
+  auto machine = SimulatedMachine::Create(plant);
+  if (!machine.ok()) return Fail(machine.status().WithFieldPrefix(values["plant-file"] + ": "));
+
+  TrialOptions options;
+  if (values.count("trials")) {
+    char* end = nullptr;
+    const long t = std::strtol(values["trials"].c_str(), &end, 10);
+    if (*end != '\0' || t < 0 || t > 100000) {
+      return Fail(InvalidArgument("--trials", "'" + values["trials"] + "' is not a count"));
+    }
+    options.trials = static_cast<int>(t);
+  }
+  if (values.count("structure")) options.structure = values["structure"];
+  if (values.count("differentiator")) options.differentiator = values["differentiator"];
+  if (values.count("mode")) options.mode = values["mode"];
+  if (values.count("basis")) options.basis = Split(values["basis"]);
+  double timeout_s = 60.0;
+  if (values.count("timeout-s")) {
+    timeout_s = std::strtod(values["timeout-s"].c_str(), nullptr);
+    if (!(timeout_s > 0)) return Fail(InvalidArgument("--timeout-s", "not a positive number"));
+  }
+
+  std::shared_ptr<plugin::PluginSet> plugins;
+  std::shared_ptr<bus::DesignClient> client;
+  StatusOr<Designer> designer =
+      flags["server"] ? ServerDesigner(timeout_s, &client)
+                      : LocalDesigner(values.count("plugin-dir") ? values["plugin-dir"]
+                                                                 : plugin::DefaultPluginDirectory(),
+                                      &plugins);
+  if (!designer.ok()) return Fail(designer.status());
+  std::cout << "servotune-sim ilc: " << values["plant-file"] << ", " << options.structure
+            << " structure, " << options.differentiator << " differentiator, " << options.mode
+            << " mode, " << (flags["server"] ? "through servotuned" : "local plugin") << "\n";
+  auto run = RunIlcTrials(*machine, options, *designer, &std::cout);
+  if (!run.ok()) return Fail(run.status());
+  std::cout << "(5.38) of the last update: " << run->convergence_value()
+            << (run->monotonic_rms() ? "; continuous RMS non-increasing in every output\n"
+                                     : "; continuous RMS NOT monotonic\n");
+  if (values.count("out")) {
+    if (Status s = WriteJsonFile(values["out"], *run); !s.ok()) return Fail(s);
+  }
+  if (client) client->Flush(std::chrono::seconds(5));
+  return 0;
+}
+
+}  // namespace
+}  // namespace servotune::sim
+
+int main(int argc, char** argv) {
+  if (argc < 2 || std::string(argv[1]) != "ilc") {
+    std::cerr << "usage: servotune-sim ilc --plant-file f.json [--trials 20] [--structure "
+                 "full|diagonal] [--differentiator multirate_zoh|backward] [--mode basis|lifted] "
+                 "[--basis b1,b2,..] [--local|--server] [--out run.json]\n";
+    return 2;
+  }
+  return servotune::sim::RunIlc(argc, argv);
+}
