@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "commands.h"
+#include "servotune/sdk/memory.h"
 
 namespace {
 
@@ -34,6 +35,7 @@ int Usage(std::ostream& os, int code) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  servotune::RetainFreedMemory();  // design --local runs plugins here, as the worker does
   if (argc < 2) return Usage(std::cerr, 2);
   if (!std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "help")) return Usage(std::cout, 0);
   for (const auto& c : kCommands) {

@@ -23,6 +23,7 @@
 #include <thread>
 
 #include "log.h"
+#include "servotune/sdk/memory.h"
 #include "servotune/sdk/plugin_loader.h"
 #include "worker_protocol.h"
 
@@ -261,4 +262,7 @@ int Main(int argc, char** argv) {
 }  // namespace
 }  // namespace servotune::worker
 
-int main(int argc, char** argv) { return servotune::worker::Main(argc, argv); }
+int main(int argc, char** argv) {
+  servotune::RetainFreedMemory();  // a plugin's many solves reuse their workspaces (sdk/memory.h)
+  return servotune::worker::Main(argc, argv);
+}

@@ -16,6 +16,7 @@
 #include <numbers>
 
 #include "servotune/sdk/ccp/ccp.h"
+#include "servotune/sdk/memory.h"
 
 namespace servotune::ccp {
 namespace {
@@ -165,4 +166,11 @@ BENCHMARK(BM_CcpFullGrid)->Unit(benchmark::kMillisecond)->Iterations(1);
 }  // namespace
 }  // namespace servotune::ccp
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  servotune::RetainFreedMemory();  // as servotune-worker does: repeated solves reuse their memory
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

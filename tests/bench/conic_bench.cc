@@ -23,6 +23,7 @@
 #include "../data/conic/problem_file.h"
 #include "../data/conic/random_problems.h"
 #include "servotune/sdk/conic/solver.h"
+#include "servotune/sdk/memory.h"
 
 namespace servotune::conic {
 namespace {
@@ -164,6 +165,7 @@ void PrintRatios() {
 }  // namespace servotune::conic
 
 int main(int argc, char** argv) {
+  servotune::RetainFreedMemory();  // as servotune-worker does: repeated solves reuse their memory
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();
