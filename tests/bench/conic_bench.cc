@@ -52,12 +52,14 @@ std::map<std::tuple<std::string, int, int>, Measured>& Table() {
   return table;
 }
 
-void SolveWith(benchmark::State& state, Backend backend) {
+void SolveWith(benchmark::State& state, Backend backend, bool working_set = false) {
   const int n = static_cast<int>(state.range(0));
   const int m = static_cast<int>(state.range(1));
   const Problem& problem = ProblemFor(n, m);
   Options options;
   options.backend = backend;
+  options.working_set = working_set;
+  const std::string name = working_set ? "native_ws" : BackendName(backend);
   Solution solution;
   Summary summary;
   double total = 0.0;
@@ -68,18 +70,20 @@ void SolveWith(benchmark::State& state, Backend backend) {
     total += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     ++solves;
     if (summary.termination != Termination::kConverged) {
-      state.SkipWithError((std::string(BackendName(backend)) + ": " + summary.message).c_str());
+      state.SkipWithError((name + ": " + summary.message).c_str());
       break;
     }
   }
   state.counters["iterations"] = summary.iterations;
   state.counters["objective"] = summary.objective;
-  Table()[{BackendName(backend), n, m}] = {total / std::max(solves, 1), summary.objective,
-                                           summary.iterations,
-                                           summary.termination == Termination::kConverged};
+  if (working_set) state.counters["working_set"] = summary.working_set_cones;
+  Table()[{name, n, m}] = {total / std::max(solves, 1), summary.objective, summary.iterations,
+                           summary.termination == Termination::kConverged};
 }
 
 void BM_Native(benchmark::State& state) { SolveWith(state, Backend::kNative); }
+// The same native IPM on a working set of the cones (Options::working_set).
+void BM_NativeWorkingSet(benchmark::State& state) { SolveWith(state, Backend::kNative, true); }
 void BM_Ipopt(benchmark::State& state) { SolveWith(state, Backend::kIpopt); }
 
 // conelp on the same problem, in a python subprocess; the reported time is conelp's own.
@@ -138,12 +142,14 @@ void Cases(benchmark::internal::Benchmark* b) {
 }
 
 BENCHMARK(BM_Native)->Apply(Cases);
+BENCHMARK(BM_NativeWorkingSet)->Apply(Cases);
 BENCHMARK(BM_Ipopt)->Apply(Cases)->Iterations(1);
 BENCHMARK(BM_Cvxopt)->Apply(Cases)->Iterations(1)->UseManualTime();
 
 void PrintRatios() {
-  std::printf("\n%6s %8s %12s %12s %12s %10s %10s  %s\n", "n", "cones", "native[ms]", "ipopt[ms]",
-              "cvxopt[ms]", "ipopt/nat", "cvx/nat", "objectives (native, ipopt, cvxopt)");
+  std::printf("\n%6s %8s %12s %12s %12s %12s %10s %10s %10s  %s\n", "n", "cones", "native[ms]",
+              "nat+ws[ms]", "ipopt[ms]", "cvxopt[ms]", "nat/nat+ws", "ipopt/nat", "cvx/nat",
+              "objectives (native, native+ws, ipopt, cvxopt)");
   for (const auto& [key, native] : Table()) {
     const auto& [backend, n, m] = key;
     if (backend != "native") continue;
@@ -153,11 +159,15 @@ void PrintRatios() {
     };
     const Measured* ipopt = find("ipopt");
     const Measured* cvxopt = find("cvxopt");
+    const Measured* with_set = find("native_ws");
     const auto ms = [](const Measured* r) { return r ? r->seconds * 1e3 : NAN; };
     const auto ratio = [&](const Measured* r) { return r ? r->seconds / native.seconds : NAN; };
-    std::printf("%6d %8d %12.3f %12.3f %12.3f %10.1f %10.1f  %.9g, %.9g, %.9g\n", n, m,
-                native.seconds * 1e3, ms(ipopt), ms(cvxopt), ratio(ipopt), ratio(cvxopt),
-                native.objective, ipopt ? ipopt->objective : NAN, cvxopt ? cvxopt->objective : NAN);
+    std::printf(
+        "%6d %8d %12.3f %12.3f %12.3f %12.3f %10.1f %10.1f %10.1f  %.9g, %.9g, %.9g, %.9g\n", n, m,
+        native.seconds * 1e3, ms(with_set), ms(ipopt), ms(cvxopt),
+        with_set ? native.seconds / with_set->seconds : NAN, ratio(ipopt), ratio(cvxopt),
+        native.objective, with_set ? with_set->objective : NAN, ipopt ? ipopt->objective : NAN,
+        cvxopt ? cvxopt->objective : NAN);
   }
 }
 

@@ -322,12 +322,10 @@ Problem RandomUnboundedProblem(const RandomShape& shape, RandomData* random) {
 
 class RandomInfeasible : public ::testing::TestWithParam<RandomShape> {};
 
-TEST_P(RandomInfeasible, IsClassifiedWithAFarkasCertificate) {
-  const RandomShape& shape = GetParam();
-  RandomData random(shape.seed);
-  const Problem problem = RandomInfeasibleProblem(shape, &random);
-  const Solved r = SolveNative(problem);
+// y = (z_linear, z_cones) is a Farkas certificate of the whole problem: y in K*, h'y = -1, G'y = 0.
+void ExpectFarkasCertificate(const Problem& problem, const Solved& r) {
   ASSERT_EQ(r.summary.termination, Termination::kInfeasible) << r.summary.FullReport();
+  ASSERT_EQ(r.solution.z_cones.rows(), problem.num_cones());
   const VectorXd& yl = r.solution.z_linear;
   const MatrixXd& yc = r.solution.z_cones;
   const double scale =
@@ -344,16 +342,20 @@ TEST_P(RandomInfeasible, IsClassifiedWithAFarkasCertificate) {
       << "G'y = 0";
 }
 
-class RandomUnbounded : public ::testing::TestWithParam<RandomShape> {};
-
-TEST_P(RandomUnbounded, IsClassifiedWithAnUnboundedDirection) {
+TEST_P(RandomInfeasible, IsClassifiedWithAFarkasCertificate) {
   const RandomShape& shape = GetParam();
   RandomData random(shape.seed);
-  const Problem problem = RandomUnboundedProblem(shape, &random);
-  const Solved r = SolveNative(problem);
+  const Problem problem = RandomInfeasibleProblem(shape, &random);
+  ExpectFarkasCertificate(problem, SolveNative(problem));
+}
+
+class RandomUnbounded : public ::testing::TestWithParam<RandomShape> {};
+
+// certificate_x = d is an unbounded direction: c'd = -1, G d <= 0, |A_j d| <= g_j'd.
+void ExpectUnboundedDirection(const Problem& problem, const Solved& r) {
   ASSERT_EQ(r.summary.termination, Termination::kUnbounded) << r.summary.FullReport();
   const VectorXd& d = r.solution.certificate_x;
-  ASSERT_EQ(d.size(), shape.n);
+  ASSERT_EQ(d.size(), problem.num_variables());
   EXPECT_NEAR(problem.objective().dot(d), -1.0, 1e-9) << "c'd = -1";
   const double tolerance = 1e-7 * std::max(1.0, d.lpNorm<Eigen::Infinity>());
   for (const LinearBlock& block : problem.linear_blocks()) {
@@ -368,6 +370,13 @@ TEST_P(RandomUnbounded, IsClassifiedWithAnUnboundedDirection) {
   }
 }
 
+TEST_P(RandomUnbounded, IsClassifiedWithAnUnboundedDirection) {
+  const RandomShape& shape = GetParam();
+  RandomData random(shape.seed);
+  const Problem problem = RandomUnboundedProblem(shape, &random);
+  ExpectUnboundedDirection(problem, SolveNative(problem));
+}
+
 const auto kCertificateShapes = ::testing::Values(
     RandomShape{1, 3, 0, true, 21}, RandomShape{2, 5, 2, true, 22}, RandomShape{5, 50, 5, true, 23},
     RandomShape{20, 1000, 0, true, 24}, RandomShape{40, 20000, 10, true, 25});
@@ -377,6 +386,54 @@ const auto kShapeName = [](const ::testing::TestParamInfo<RandomShape>& info) {
 };
 INSTANTIATE_TEST_SUITE_P(Shapes, RandomInfeasible, kCertificateShapes, kShapeName);
 INSTANTIATE_TEST_SUITE_P(Shapes, RandomUnbounded, kCertificateShapes, kShapeName);
+
+// Options::working_set: the relaxation on a working set of cones must give the whole problem's
+// optimum (KKT on all cones, the same objective as the direct solve), certify infeasibility for
+// the whole problem, and fall back to all cones when the relaxation is unbounded.
+Options WorkingSetOptions() {
+  Options options = TestOptions();
+  options.working_set = true;
+  return options;
+}
+
+class WorkingSet : public ::testing::TestWithParam<RandomShape> {};
+
+TEST_P(WorkingSet, GivesTheOptimumOfAllCones) {
+  const RandomShape& shape = GetParam();
+  RandomData random(shape.seed);
+  const Problem problem = RandomFeasibleProblem(shape, &random);
+  const Solved direct = SolveNative(problem);
+  const Solved with_set = SolveNative(problem, WorkingSetOptions());
+  ASSERT_EQ(with_set.summary.termination, Termination::kConverged) << with_set.summary.FullReport();
+  EXPECT_GE(with_set.summary.working_set_rounds, 1);
+  EXPECT_LT(with_set.summary.working_set_cones, shape.cones);
+  ASSERT_EQ(with_set.solution.z_cones.rows(), shape.cones);
+  ExpectKktOptimal(problem, with_set.solution, 1e-6);
+  EXPECT_NEAR(with_set.summary.objective, direct.summary.objective,
+              1e-7 * std::max(1.0, std::abs(direct.summary.objective)));
+}
+
+TEST_P(WorkingSet, CertifiesInfeasibilityForAllCones) {
+  const RandomShape& shape = GetParam();
+  RandomData random(shape.seed + 100);
+  const Problem problem = RandomInfeasibleProblem(shape, &random);
+  ExpectFarkasCertificate(problem, SolveNative(problem, WorkingSetOptions()));
+}
+
+TEST_P(WorkingSet, FallsBackToAllConesWhenTheRelaxationIsUnbounded) {
+  const RandomShape& shape = GetParam();
+  RandomData random(shape.seed + 200);
+  const Problem problem = RandomUnboundedProblem(shape, &random);
+  ExpectUnboundedDirection(problem, SolveNative(problem, WorkingSetOptions()));
+}
+
+INSTANTIATE_TEST_SUITE_P(Shapes, WorkingSet,
+                         ::testing::Values(RandomShape{1, 3000, 0, true, 31},
+                                           RandomShape{2, 3000, 0, true, 32},
+                                           RandomShape{2, 100000, 2, false, 33},
+                                           RandomShape{8, 20000, 4, true, 34},
+                                           RandomShape{33, 10000, 0, true, 35}),
+                         kShapeName);
 
 // ---------------------------------------------------------------------------------------------------
 // The sparse (CHOLMOD) normal equations give the same answer as the dense ones.

@@ -10,6 +10,7 @@
 
 #include "conic/ipopt_backend.h"
 #include "conic/native_ipm.h"
+#include "conic/working_set.h"
 #include "core/report_text.h"
 
 namespace servotune::conic {
@@ -133,6 +134,11 @@ bool Options::IsValid(std::string* error) const {
     return fail("dense_schur_max_variables: " + std::to_string(dense_schur_max_variables) +
                 " is negative");
   }
+  if (working_set_initial_cones < 1 || working_set_cones_per_round < 1) {
+    return fail("working_set_initial_cones, working_set_cones_per_round: " +
+                std::to_string(working_set_initial_cones) + ", " +
+                std::to_string(working_set_cones_per_round) + " must be positive");
+  }
   if (!(time_limit_s >= 0.0 && std::isfinite(time_limit_s))) {
     return fail("time_limit_s: " + Format("%g", time_limit_s) +
                 " is not a finite non-negative number");
@@ -163,6 +169,10 @@ std::string Summary::FullReport() const {
   row("Linear rows", std::to_string(num_linear));
   row("Cones (Q^3)", std::to_string(num_cones));
   if (!linear_solver.empty()) row("Linear solver", linear_solver);
+  if (working_set_rounds > 0) {
+    row("Working set",
+        Format("%d of %d cones, %d solves", working_set_cones, num_cones, working_set_rounds));
+  }
   report += "\n";
   if (!full_log.empty()) report += full_log + "\n";
   row("Termination", TerminationName(termination));
@@ -201,7 +211,11 @@ void Solve(const Options& options, const Problem& problem, Solution* solution, S
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   switch (options.backend) {
     case Backend::kNative:
-      internal::SolveNative(options, problem, solution, summary);
+      if (options.working_set && problem.num_cones() > 4 * options.working_set_initial_cones) {
+        internal::SolveNativeOnWorkingSet(options, problem, solution, summary);
+      } else {
+        internal::SolveNative(options, problem, solution, summary);
+      }
       break;
     case Backend::kIpopt:
       internal::SolveWithIpopt(options, problem, solution, summary);
