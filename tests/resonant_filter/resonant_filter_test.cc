@@ -1,0 +1,431 @@
+// The resonant_filter plugin on the dual-stage HDD benchmark (shared/data/hdd_benchmark):
+// the given loops against the benchmark's reference figures (an independent numpy
+// re-implementation), the identified frequencies against the reference peaks, the full 9-case,
+// 25 101-point design checked against (6.14) by an independent recomputation of L from the
+// returned filter terms, native against Ipopt on a thinned grid, the CLI, and bad input.
+#include "resonant_filter.h"
+
+#include <google/protobuf/struct.pb.h>
+#include <google/protobuf/util/json_util.h>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <complex>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+#include "hdd_benchmark.h"
+#include "servotune/sdk/json.h"
+#include "servotune/sdk/lti/biquad.h"
+
+namespace servotune::resonant_filter {
+namespace {
+
+using Complex = std::complex<double>;
+using Eigen::ArrayXcd;
+using Eigen::ArrayXd;
+
+std::string DataDir() {
+  const char* env = std::getenv("SERVOTUNE_HDD_DATA");
+  return env ? env : "/work/shared/data/hdd_benchmark";
+}
+bool HaveData() { return std::filesystem::exists(DataDir() + "/frf_case1.csv"); }
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// reference_figures.json as a Struct.
+const google::protobuf::Struct& ReferenceFigures() {
+  static const google::protobuf::Struct figures = [] {
+    google::protobuf::Struct s;
+    EXPECT_TRUE(google::protobuf::util::JsonStringToMessage(
+                    Slurp(DataDir() + "/reference_figures.json"), &s)
+                    .ok());
+    return s;
+  }();
+  return figures;
+}
+double CaseFigure(int case_number, const std::string& key) {
+  const auto& cases = ReferenceFigures().fields().at("cases").struct_value().fields();
+  return cases.at(std::to_string(case_number)).struct_value().fields().at(key).number_value();
+}
+
+// One case's data, read here from the request (not from the plugin's internals).
+struct CaseData {
+  ArrayXcd gp, gv, d;
+};
+CaseData Case(const v1::ResonantFilterRequest& request, int c) {
+  const int K = request.freq_hz_size();
+  auto read = [K](const v1::FrequencyResponse& p) {
+    ArrayXcd v(K);
+    for (int k = 0; k < K; ++k) v[k] = Complex(p.re(k), p.im(k));
+    return v;
+  };
+  const auto& rc = request.cases(c);
+  return {read(rc.g_pzt()), read(rc.g_vcm()), read(rc.disturbance())};
+}
+
+// F(z) of the returned terms, evaluated independently of the SDK: each term Tustin pre-warped at
+// its w_i, i.e. the continuous term at Omega = w_i tan(pi f T_s) / tan(w_i T_s / 2).
+ArrayXcd FilterFromTerms(const v1::ResonantActuatorFilter& filter, const ArrayXd& f, double ts) {
+  ArrayXcd response = ArrayXcd::Ones(f.size());
+  for (const auto& t : filter.terms()) {
+    const double w = 2 * std::numbers::pi * t.frequency_hz();
+    for (Eigen::Index k = 0; k < f.size(); ++k) {
+      const double omega = w * std::tan(std::numbers::pi * f[k] * ts) / std::tan(w * ts / 2);
+      const Complex s(0, omega);
+      response[k] += (t.rho1() * 2 * t.zeta() * w * s + t.rho2() * w * w) /
+                     (s * s + 2 * t.zeta() * w * s + w * w);
+    }
+  }
+  return response;
+}
+
+// The full benchmark design, once for the suite.
+class HddDesign : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    if (!HaveData()) return;
+    auto loaded = LoadHddBenchmark(DataDir());
+    ASSERT_TRUE(loaded.ok()) << loaded.status().ToString();
+    request_ = new v1::ResonantFilterRequest(*loaded);
+    result_ = new v1::ResonantFilterResult;
+    Status s = Design(*request_, result_);
+    ASSERT_TRUE(s.ok()) << s.ToString();
+    std::printf("%s\n", result_->report().c_str());
+  }
+  static void TearDownTestSuite() {
+    delete request_;
+    delete result_;
+  }
+  void SetUp() override {
+    if (!HaveData()) GTEST_SKIP() << "no benchmark data in " << DataDir();
+  }
+  static const v1::ResonantFilterRequest& request() { return *request_; }
+  static const v1::ResonantFilterResult& result() { return *result_; }
+  static ArrayXd Grid() {
+    return Eigen::Map<const ArrayXd>(request_->freq_hz().data(), request_->freq_hz_size());
+  }
+
+  static v1::ResonantFilterRequest* request_;
+  static v1::ResonantFilterResult* result_;
+};
+v1::ResonantFilterRequest* HddDesign::request_ = nullptr;
+v1::ResonantFilterResult* HddDesign::result_ = nullptr;
+
+TEST_F(HddDesign, GivenLoopsMatchTheReferenceFigures) {
+  ASSERT_EQ(result().cases_size(), 9);
+  for (int c = 0; c < 9; ++c) {
+    const auto& r = result().cases(c);
+    EXPECT_NEAR(r.modulus_margin_before(), CaseFigure(c + 1, "min_abs_1_plus_G"), 1e-5) << c;
+    EXPECT_NEAR(r.rms_error_before_m(), CaseFigure(c + 1, "e_rms_m_from_|S d|_100_25200hz"),
+                1e-4 * r.rms_error_before_m())
+        << c;
+    EXPECT_NEAR(r.stroke_before_m(), CaseFigure(c + 1, "yp_max_m_(max_f|Gp d/(1+G)|)"),
+                1e-5 * r.stroke_before_m())
+        << c;
+  }
+  // (6.13): y_p,max is the largest given stroke over the cases (cases 4-6).
+  EXPECT_NEAR(result().stroke_limit_m(),
+              ReferenceFigures().fields().at("yp_max_over_all_cases_m").number_value(), 1e-14);
+}
+
+TEST_F(HddDesign, IdentifiedFrequenciesAreTheLargestPeaksOfTheDisturbanceThroughS) {
+  ASSERT_TRUE(result().frequencies_identified());
+  ASSERT_EQ(result().filter_frequencies_hz_size(), 8);
+  // The reference's 8 largest peaks of the nominal case's |S d| (>= 100 Hz apart); over the 9
+  // cases (the worst case's |S d| per frequency) the same disturbance lines come out.
+  const auto& reference = ReferenceFigures()
+                              .fields()
+                              .at("case2_candidate_peaks")
+                              .struct_value()
+                              .fields()
+                              .at("abs_Sd_local_maxima_>=100Hz_apart_largest8_hz")
+                              .list_value();
+  std::vector<double> expected,
+      found(result().filter_frequencies_hz().begin(), result().filter_frequencies_hz().end());
+  for (const auto& v : reference.values()) expected.push_back(v.number_value());
+  std::sort(expected.begin(), expected.end());
+  std::sort(found.begin(), found.end());
+  ASSERT_EQ(found.size(), expected.size());
+  for (size_t i = 0; i < found.size(); ++i) EXPECT_NEAR(found[i], expected[i], 2.0) << i;
+  // Each is a local maximum of max_c |S_c d_c| recomputed here.
+  const ArrayXd f = Grid();
+  ArrayXd worst = ArrayXd::Zero(f.size());
+  for (int c = 0; c < 9; ++c) {
+    const CaseData data = Case(request(), c);
+    worst = worst.max((data.d / (1.0 + data.gp + data.gv)).abs());
+  }
+  for (double hz : found) {
+    const int k = static_cast<int>(std::lround(hz - f[0]));
+    ASSERT_EQ(f[k], hz);
+    EXPECT_GT(worst[k], worst[k - 1]) << hz;
+    EXPECT_GE(worst[k], worst[k + 1]) << hz;
+  }
+}
+
+TEST(ResonantFilter, NominalCasePeaksAreTheReferencePeaksInOrder) {
+  if (!HaveData()) GTEST_SKIP();
+  HddBenchmarkOptions options;
+  options.cases = {2};
+  auto request = LoadHddBenchmark(DataDir(), options);
+  ASSERT_TRUE(request.ok());
+  request->set_max_iterations(1);
+  request->set_omit_spectra(true);
+  v1::ResonantFilterResult result;
+  ASSERT_TRUE(Design(*request, &result).ok());
+  const auto& reference = ReferenceFigures()
+                              .fields()
+                              .at("case2_candidate_peaks")
+                              .struct_value()
+                              .fields()
+                              .at("abs_Sd_local_maxima_>=100Hz_apart_largest8_hz")
+                              .list_value();
+  ASSERT_EQ(result.filter_frequencies_hz_size(), reference.values_size());
+  for (int i = 0; i < reference.values_size(); ++i) {
+    EXPECT_EQ(result.filter_frequencies_hz(i), reference.values(i).number_value()) << i;
+  }
+}
+
+// (6.14) at every grid point of every case, with L recomputed from the returned terms.
+TEST_F(HddDesign, EveryConstraintHoldsAtEveryGridPoint) {
+  ASSERT_TRUE(result().feasible()) << result().explanation();
+  const ArrayXd f = Grid();
+  const double ts = request().sample_time_s();
+  ASSERT_EQ(result().filters_size(), 2);
+  const ArrayXcd fp = FilterFromTerms(result().filters(0), f, ts);
+  const ArrayXcd fv = FilterFromTerms(result().filters(1), f, ts);
+  // The returned biquad cascades and FRFs are the same filters, as implemented.
+  for (int a = 0; a < 2; ++a) {
+    auto cascade = lti::FromProto(result().filters(a).filter().discrete());
+    ASSERT_TRUE(cascade.ok());
+    EXPECT_TRUE(cascade->Stable());
+    const ArrayXcd from_terms = a == 0 ? fp : fv;
+    EXPECT_LT((cascade->Evaluate(f) - from_terms).abs().maxCoeff(), 1e-8) << a;
+    const auto& frf = result().filters(a).filter().frf();
+    ASSERT_EQ(frf.re_size(), f.size());
+    for (int k = 0; k < f.size(); k += 97) {
+      EXPECT_NEAR(frf.re(k), from_terms[k].real(), 1e-8);
+      EXPECT_NEAR(frf.im(k), from_terms[k].imag(), 1e-8);
+    }
+  }
+  // y_p,max (6.13) and the margin bound from the given loops.
+  double y_max = 0;
+  for (int c = 0; c < 9; ++c) {
+    const CaseData d = Case(request(), c);
+    y_max = std::max(y_max, (d.gp * d.d / (1.0 + d.gp + d.gv)).abs().maxCoeff());
+  }
+  const double relative = 1e-8;  // what an interior-point solution meets its bounds to
+  for (int c = 0; c < 9; ++c) {
+    const CaseData d = Case(request(), c);
+    const ArrayXcd one_plus_g = 1.0 + d.gp + d.gv;
+    const ArrayXcd one_plus_l = 1.0 + d.gp * fp + d.gv * fv;
+    const double bound = std::min(std::pow(10.0, -6.0 / 20), one_plus_g.abs().minCoeff());
+    // (6.14c) stroke, (6.14d) modulus margin, (6.4d) phase within +-90 deg of 1 + G.
+    EXPECT_LE(((d.gp * fp * d.d).abs() / one_plus_l.abs()).maxCoeff(), y_max * (1 + relative)) << c;
+    EXPECT_GE(one_plus_l.abs().minCoeff(), bound * (1 - relative)) << c;
+    EXPECT_GE((one_plus_g.conjugate() * one_plus_l / (one_plus_g.abs() * one_plus_l.abs()))
+                  .real()
+                  .minCoeff(),
+              -relative)
+        << c;
+    // The reported figures are these.
+    const auto& r = result().cases(c);
+    EXPECT_NEAR(r.modulus_margin_after(), one_plus_l.abs().minCoeff(), 1e-9);
+    EXPECT_NEAR(r.worst_error_after_m(), (d.d / one_plus_l).abs().maxCoeff(), 1e-9 * 1e-9);
+    EXPECT_NEAR(r.stroke_after_m(), ((d.gp * fp * d.d) / one_plus_l).abs().maxCoeff(), 1e-18);
+    EXPECT_LE(r.max_phase_deviation_deg(), 90.0 + 1e-6);
+    const double rms = std::sqrt((d.d / one_plus_l).abs().square().sum() / 2);
+    EXPECT_NEAR(r.rms_error_after_m(), rms, 1e-9 * rms);
+  }
+}
+
+TEST_F(HddDesign, WorstErrorFallsAndTheRmsFallsInEveryCase) {
+  EXPECT_LT(result().worst_error_after_m(), result().worst_error_before_m());
+  double worst_after = 0;
+  for (const auto& r : result().cases()) {
+    EXPECT_LT(r.rms_error_after_m(), r.rms_error_before_m()) << r.name();
+    EXPECT_LE(r.stroke_after_m(), r.stroke_limit_m() * (1 + 1e-8)) << r.name();
+    worst_after = std::max(worst_after, r.worst_error_after_m());
+  }
+  EXPECT_DOUBLE_EQ(worst_after, result().worst_error_after_m());
+}
+
+TEST_F(HddDesign, CcpConvergesMonotonically) {
+  EXPECT_EQ(result().ccp_termination(), "converged") << result().ccp_report();
+  double previous = result().worst_error_before_m();
+  int accepted = 0;
+  for (const auto& it : result().ccp_log()) {
+    if (!it.accepted()) continue;
+    ++accepted;
+    EXPECT_LE(it.worst_error_m(), previous * (1 + 1e-12)) << it.iteration();
+    EXPECT_EQ(it.violation(), 0.0);
+    EXPECT_GT(it.working_set_size(), 0);
+    EXPECT_LT(it.working_set_size(), result().grid_points());  // screened
+    previous = it.worst_error_m();
+  }
+  EXPECT_GE(accepted, 2);
+  EXPECT_NEAR(previous, result().worst_error_after_m(), 1e-12 * previous);
+}
+
+// Ipopt costs ~30 ms of CPU an iteration on these subproblems (the native method ~3 ms), so the
+// comparison runs on a thinned grid, one case (4: the one with the smallest given margin) and
+// three filters; the full design with Ipopt is in resonant_filter_bench.
+TEST(ResonantFilter, NativeAndIpoptGiveTheSameDesignOnAThinnedGrid) {
+  if (!HaveData()) GTEST_SKIP();
+  HddBenchmarkOptions options;
+  options.cases = {4};
+  options.stride = 20;  // 1 256 points
+  auto request = LoadHddBenchmark(DataDir(), options);
+  ASSERT_TRUE(request.ok());
+  request->set_omit_spectra(true);
+  for (double f : {6660.0, 3300.0, 2200.0}) request->add_frequencies_hz(f);
+  v1::ResonantFilterResult native, ipopt;
+  ASSERT_TRUE(Design(*request, &native).ok());
+  request->set_backend(v1::RESONANT_BACKEND_IPOPT);
+  ASSERT_TRUE(Design(*request, &ipopt).ok());
+  std::printf("native: %s\nipopt:  %s\n", native.ccp_report().substr(0, 120).c_str(),
+              ipopt.ccp_report().substr(0, 120).c_str());
+  ASSERT_TRUE(native.feasible() && ipopt.feasible()) << ipopt.explanation();
+  EXPECT_EQ(native.ccp_termination(), "converged");
+  EXPECT_EQ(ipopt.ccp_termination(), "converged");
+  // Both stop when an iteration gains less than 0.1 %: the worst errors agree to about that.
+  EXPECT_NEAR(ipopt.worst_error_after_m(), native.worst_error_after_m(),
+              2e-3 * native.worst_error_after_m());
+  EXPECT_LT(native.worst_error_after_m(), 0.8 * native.worst_error_before_m());
+}
+
+// A small synthetic request for input checks.
+v1::ResonantFilterRequest SmallRequest() {
+  v1::ResonantFilterRequest r;
+  r.set_sample_time_s(1e-4);
+  const int K = 50;
+  auto* c = r.add_cases();
+  for (auto* p : {c->mutable_g_pzt(), c->mutable_g_vcm(), c->mutable_disturbance()}) {
+    p->set_outputs(1);
+    p->set_inputs(1);
+  }
+  for (int k = 0; k < K; ++k) {
+    const double f = 100.0 + 90.0 * k;
+    r.add_freq_hz(f);
+    const Complex s(0, 2 * std::numbers::pi * f);
+    const Complex g = 4e6 / (s * (s + 3000.0));
+    c->mutable_g_pzt()->add_re(0.1 * g.real());
+    c->mutable_g_pzt()->add_im(0.1 * g.imag());
+    c->mutable_g_vcm()->add_re(0.9 * g.real());
+    c->mutable_g_vcm()->add_im(0.9 * g.imag());
+    c->mutable_disturbance()->add_re(1e-9 * (1 + (k == 20)));
+    c->mutable_disturbance()->add_im(0);
+  }
+  return r;
+}
+
+TEST(ResonantFilter, SmallSyntheticDesignImprovesTheWorstError) {
+  v1::ResonantFilterRequest request = SmallRequest();
+  request.add_frequencies_hz(1900);
+  v1::ResonantFilterResult result;
+  Status s = Design(request, &result);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  EXPECT_TRUE(result.feasible());
+  EXPECT_FALSE(result.frequencies_identified());
+  EXPECT_LT(result.worst_error_after_m(), result.worst_error_before_m());
+}
+
+TEST(ResonantFilter, BadInputNamesTheFieldAndTheValue) {
+  struct Row {
+    std::string what;
+    std::function<void(v1::ResonantFilterRequest*)> edit;
+    std::string field;
+    std::string message_part;
+  };
+  const std::vector<Row> rows = {
+      {"grid not increasing", [](auto* r) { r->set_freq_hz(5, r->freq_hz(4)); }, "freq_hz[5]",
+       "is not greater than the previous"},
+      {"no cases", [](auto* r) { r->clear_cases(); }, "cases", "no plant case"},
+      {"short FRF",
+       [](auto* r) { r->mutable_cases(0)->mutable_g_vcm()->mutable_re()->RemoveLast(); },
+       "cases[0].g_vcm.re", "has 49 values, expected 50"},
+      {"NaN", [](auto* r) { r->mutable_cases(0)->mutable_disturbance()->set_im(7, std::nan("")); },
+       "cases[0].disturbance.im[7]", "not finite"},
+      {"other grid",
+       [](auto* r) {
+         auto* g = r->mutable_cases(0)->mutable_g_pzt();
+         for (double f : r->freq_hz()) g->add_freq_hz(f);
+         g->set_freq_hz(3, 1.5);
+       },
+       "cases[0].g_pzt.freq_hz[3]", "differs from the request's"},
+      {"2x1 FRF", [](auto* r) { r->mutable_cases(0)->mutable_g_pzt()->set_outputs(2); },
+       "cases[0].g_pzt", "expected 1 x 1"},
+      {"no sample time", [](auto* r) { r->set_sample_time_s(0); }, "sample_time_s",
+       "the filters need the controller's sample time"},
+      {"above Nyquist", [](auto* r) { r->set_sample_time_s(2e-4); }, "freq_hz[49]",
+       "above the Nyquist"},
+      {"filter at Nyquist", [](auto* r) { r->add_frequencies_hz(5000); }, "frequencies_hz[0]",
+       "is not in (0, Nyquist"},
+      {"filter twice",
+       [](auto* r) {
+         r->add_frequencies_hz(1000);
+         r->add_frequencies_hz(1000);
+       },
+       "frequencies_hz[1]", "given twice"},
+      {"negative zeta", [](auto* r) { r->set_zeta_r(-0.1); }, "zeta_r", "-0.1"},
+      {"bad actuators", [](auto* r) { r->set_actuators(static_cast<v1::ResonantActuators>(7)); },
+       "actuators", "7"},
+      {"tolerance 1", [](auto* r) { r->set_tolerance(1); }, "tolerance", "not in [0, 1)"},
+      {"zero disturbance",
+       [](auto* r) {
+         auto* d = r->mutable_cases(0)->mutable_disturbance();
+         for (int k = 0; k < d->re_size(); ++k) d->set_re(k, 0);
+       },
+       "cases", "zero"},
+  };
+  for (const Row& row : rows) {
+    v1::ResonantFilterRequest request = SmallRequest();
+    row.edit(&request);
+    v1::ResonantFilterResult result;
+    const Status s = Design(request, &result);
+    EXPECT_EQ(s.code(), StatusCode::kInvalidArgument) << row.what;
+    EXPECT_EQ(s.field(), row.field) << row.what << ": " << s.ToString();
+    EXPECT_NE(s.message().find(row.message_part), std::string::npos)
+        << row.what << ": " << s.ToString();
+  }
+}
+
+int RunCommand(const std::string& command) {
+  const int rc = std::system(command.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+// The generated benchmark request (two cases, thinned) through the CLI's in-process path.
+TEST(ResonantFilter, GeneratedRequestThroughTheCli) {
+  if (!HaveData()) GTEST_SKIP();
+  const std::string bin = std::string(SERVOTUNE_BINARY_DIR) + "/bin/";
+  const std::string request = ::testing::TempDir() + "resonant_filter_request.json";
+  const std::string out = ::testing::TempDir() + "resonant_filter_result.json";
+  std::filesystem::remove(out);
+  ASSERT_EQ(RunCommand(bin + "make_hdd_request --data " + DataDir() + " --cases 2,4 --stride 5 " +
+                       "--omit-spectra --out " + request),
+            0);
+  ASSERT_EQ(RunCommand(bin + "servotune design resonant_filter --local --request " + request +
+                       " --out " + out + " > /dev/null"),
+            0);
+  v1::ResonantFilterResult result;
+  ASSERT_TRUE(ParseJson(Slurp(out), &result).ok());
+  EXPECT_TRUE(result.feasible());
+  ASSERT_EQ(result.cases_size(), 2);
+  EXPECT_EQ(result.cases(1).name(), "case 4");
+  EXPECT_LT(result.worst_error_after_m(), result.worst_error_before_m());
+  EXPECT_EQ(result.filters(0).actuator(), "pzt");
+  EXPECT_TRUE(result.filters(0).filter().has_discrete());
+}
+
+}  // namespace
+}  // namespace servotune::resonant_filter
