@@ -711,7 +711,6 @@ Status Design(const v1::ModeShapeRequest& request, v1::ModeShapeResult* result,
       at_lines.push_back(h[k]);
       mode->add_line_frequencies_hz(freq(k));
     }
-    const int centre = NearestIndex(freq, selected.peak_hz);
     const ModeShapeCost cost(RemoveBackground(at_lines), side);
     ModeShapeEstimate estimate = EstimateModeShape(cost, options);
     mode->set_frequency_hz(selected.peak_hz);
@@ -724,17 +723,18 @@ Status Design(const v1::ModeShapeRequest& request, v1::ModeShapeResult* result,
     const Eigen::MatrixXd t = Transformation(estimate.shape);
     MatrixToProto(side == Side::kInput ? t : Eigen::MatrixXd(t.transpose()),
                   mode->mutable_transformation());
-    // The resonance left outside the first column (row) of M at the centre line.
-    const Eigen::MatrixXcd hk =
-        side == Side::kInput ? h[centre] : Eigen::MatrixXcd(h[centre].transpose());
-    const Eigen::MatrixXcd m = hk * t;
-    const double first_column = m.col(0).cwiseAbs().maxCoeff();
-    const double others = m.rightCols(n_d - 1).cwiseAbs().maxCoeff();
-    double largest_column = 0.0;
-    for (int l = 0; l < n_d; ++l)
-      largest_column = std::max(largest_column, hk.col(l).cwiseAbs().maxCoeff());
-    mode->set_other_columns_db(Db(others / first_column));
-    mode->set_removed_from_other_columns_db(Db(others / largest_column));
+    // The resonance left outside the first column (row) of M: on the lines J uses (the
+    // background removed when there are several), column norms over the lines and the rows.
+    const std::vector<Eigen::MatrixXcd> resonant = RemoveBackground(at_lines);
+    Eigen::ArrayXd column_m = Eigen::ArrayXd::Zero(n_d), column_h = Eigen::ArrayXd::Zero(n_d);
+    for (const Eigen::MatrixXcd& line : resonant) {
+      const Eigen::MatrixXcd hk = side == Side::kInput ? line : Eigen::MatrixXcd(line.transpose());
+      column_m += (hk * t).colwise().squaredNorm().transpose().array();
+      column_h += hk.colwise().squaredNorm().transpose().array();
+    }
+    const double others = column_m.tail(n_d - 1).sqrt().maxCoeff();
+    mode->set_other_columns_db(Db(others / std::sqrt(column_m(0))));
+    mode->set_removed_from_other_columns_db(Db(others / column_h.sqrt().maxCoeff()));
     FillSummary(estimate.search, mode->mutable_search());
     if (estimate.refined) {
       FillSummary(estimate.refinement, mode->mutable_refinement());
