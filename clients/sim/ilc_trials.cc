@@ -83,7 +83,7 @@ StatusOr<v1::IlcSimRun> RunIlcTrials(const SimulatedMachine& machine, const Tria
     if (!f.ok()) return f.status();
     feedforward = *f;
   }
-  bool monotonic = true;
+  bool monotonic = true, monotonic_total = true;
   for (int j = 0; j <= options.trials; ++j) {
     auto outcome = machine.Run(feedforward);
     if (!outcome.ok()) return outcome.status();
@@ -97,8 +97,14 @@ StatusOr<v1::IlcSimRun> RunIlcTrials(const SimulatedMachine& machine, const Tria
     if (j > 0) {
       const v1::IlcSimTrial& previous = run.trials(j - 1);
       for (int o = 0; o < ny; ++o) {
-        if (trial->rms_continuous(o) > previous.rms_continuous(o) * (1.0 + 1e-9)) monotonic = false;
+        if (trial->rms_continuous(o) > previous.rms_continuous(o) * (1.0 + 1e-6)) monotonic = false;
       }
+      double total = 0.0, previous_total = 0.0;
+      for (int o = 0; o < ny; ++o) {
+        total += trial->rms_continuous(o) * trial->rms_continuous(o);
+        previous_total += previous.rms_continuous(o) * previous.rms_continuous(o);
+      }
+      if (total > previous_total * (1.0 + 2e-6)) monotonic_total = false;
     }
     if (log != nullptr) {
       *log << "trial " << std::setw(3) << j << "  rms e(t)";
@@ -130,6 +136,7 @@ StatusOr<v1::IlcSimRun> RunIlcTrials(const SimulatedMachine& machine, const Tria
     }
   }
   run.set_monotonic_rms(monotonic);
+  run.set_monotonic_total(monotonic_total);
   return run;
 }
 

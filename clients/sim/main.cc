@@ -177,9 +177,11 @@ int RunIlc(int argc, char** argv) {
             << " mode, " << (flags["server"] ? "through servotuned" : "local plugin") << "\n";
   auto run = RunIlcTrials(*machine, options, *designer, &std::cout);
   if (!run.ok()) return Fail(run.status());
-  std::cout << "(5.38) of the last update: " << run->convergence_value()
-            << (run->monotonic_rms() ? "; continuous RMS non-increasing in every output\n"
-                                     : "; continuous RMS NOT monotonic\n");
+  std::cout << "(5.38) of the last update: " << run->convergence_value() << "; continuous RMS "
+            << (run->monotonic_rms() ? "non-increasing in every output"
+                                     : "NOT monotonic in every output")
+            << ", stacked over outputs "
+            << (run->monotonic_total() ? "non-increasing" : "NOT monotonic") << "\n";
   if (values.count("out")) {
     if (Status s = WriteJsonFile(values["out"], *run); !s.ok()) return Fail(s);
   }

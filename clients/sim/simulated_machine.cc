@@ -29,6 +29,14 @@ double MoveShape(double tau, int order) {
   return value;
 }
 
+void WriteMatrix(const Eigen::MatrixXd& m, v1::RealMatrix* out) {
+  out->set_rows(static_cast<uint32_t>(m.rows()));
+  out->set_cols(static_cast<uint32_t>(m.cols()));
+  for (Eigen::Index r = 0; r < m.rows(); ++r) {
+    for (Eigen::Index c = 0; c < m.cols(); ++c) out->add_data(m(r, c));
+  }
+}
+
 }  // namespace
 
 StatusOr<std::optional<lti::BiquadCascade>> FeedbackController(const v1::IlcSimFeedback& k,
@@ -244,6 +252,19 @@ v1::IlcRequest SimulatedMachine::BaseRequest(int orders) const {
     axis->set_mass(um.masses(i));
     if (!um.dampings().empty()) axis->set_damping(um.dampings(i));
     if (!um.stiffnesses().empty()) axis->set_stiffness(um.stiffnesses(i));
+    if (um.exact_plant()) {
+      // G_ii of the plant, ZOH at T_s (the fine model applied kFineSteps times).
+      Eigen::MatrixXd a = Eigen::MatrixXd::Identity(a_fine_.rows(), a_fine_.cols());
+      Eigen::MatrixXd b = Eigen::MatrixXd::Zero(b_fine_.rows(), 1);
+      for (int l = 0; l < kFineSteps; ++l) {
+        b = a_fine_ * b + b_fine_.col(i);
+        a = a_fine_ * a;
+      }
+      v1::IlcStateSpace* d = axis->mutable_discrete();
+      WriteMatrix(a, d->mutable_a());
+      WriteMatrix(b, d->mutable_b());
+      WriteMatrix(c_.row(i), d->mutable_c());
+    }
     if (feedback_[i]) lti::ToProto(*feedback_[i], axis->mutable_feedback());
   }
   return request;
