@@ -177,12 +177,14 @@ ModeShapeEstimate EstimateModeShape(const ModeShapeCost& cost, const ModeShapeOp
 // ---------------------------------------------------------------------------------------
 
 namespace {
+// The grid line nearest to f in log f (the grid is strictly increasing).
 int NearestIndex(const Eigen::ArrayXd& freq_hz, double f) {
-  int best = 0;
-  for (int k = 1; k < freq_hz.size(); ++k) {
-    if (std::abs(std::log(freq_hz(k) / f)) < std::abs(std::log(freq_hz(best) / f))) best = k;
-  }
-  return best;
+  const double* begin = freq_hz.data();
+  const double* end = begin + freq_hz.size();
+  const int upper = static_cast<int>(std::lower_bound(begin, end, f) - begin);
+  if (upper == 0) return 0;
+  if (upper == freq_hz.size()) return upper - 1;
+  return std::log(freq_hz(upper) / f) < std::log(f / freq_hz(upper - 1)) ? upper : upper - 1;
 }
 }  // namespace
 
@@ -405,7 +407,9 @@ TunedNotches TuneNotches(const std::vector<NotchSite>& sites, const DistanceAt& 
   x = best_start;
 
   const double weight = 1e4;  // cost units (dB) per unit of distance inside the circle
-  for (tuned.rounds = 1; tuned.rounds <= 5; ++tuned.rounds) {
+  constexpr int kMaxRounds = 5;
+  for (int round = 1; round <= kMaxRounds; ++round) {
+    tuned.rounds = round;
     Eigen::VectorXd best_feasible;
     double best_feasible_cost = kInf;
     auto penalised = [&](const Eigen::VectorXd& y) {
@@ -450,7 +454,6 @@ TunedNotches TuneNotches(const std::vector<NotchSite>& sites, const DistanceAt& 
     std::sort(active.begin(), active.end());
     active.erase(std::unique(active.begin(), active.end()), active.end());
   }
-  tuned.rounds = std::min(tuned.rounds, 5);
   tuned.active_points = static_cast<int>(active.size());
   for (int i = 0; i < m; ++i) {
     const double zeta_den = std::exp(x(2 * i));
@@ -649,14 +652,18 @@ Status Design(const v1::ModeShapeRequest& request, v1::ModeShapeResult* result,
                               request.mode_frequencies_hz().end());
   std::string explanation;
   if (targets.empty()) {
-    // Resonances: local maxima of ||H(j w_k)||_F. Violations: runs of grid points with
-    // |1 + lambda| < r. Each run is assigned the strongest resonance within [f_lo / 1.25,
-    // 1.25 f_hi] (a lightly damped mode's loci loop can leave the circle's side of -1 a little
-    // above or below its peak).
+    // Resonances: local maxima of ||H(j w_k)||_F that stand out of their surroundings (at least
+    // 6 dB above the norm 5 % below and 5 % above: a ripple of measurement noise does not).
+    // Violations: runs of grid points with |1 + lambda| < r, runs less than 5 % apart merged.
+    // Each run is assigned the strongest resonance within [f_lo / 1.25, 1.25 f_hi] (a lightly
+    // damped mode's loci loop can leave the circle's side of -1 a little above or below its peak).
     const Eigen::ArrayXd& norm = plant_norm;
     std::vector<int> peaks;
     for (int k = 1; k + 1 < grid; ++k) {
-      if (norm(k) > norm(k - 1) && norm(k) >= norm(k + 1)) peaks.push_back(k);
+      if (!(norm(k) > norm(k - 1) && norm(k) >= norm(k + 1))) continue;
+      const double below = norm(NearestIndex(freq, freq(k) / 1.05));
+      const double above = norm(NearestIndex(freq, freq(k) * 1.05));
+      if (norm(k) >= 2.0 * std::max(below, above)) peaks.push_back(k);
     }
     std::vector<int> chosen;
     for (int k = 0; k < grid;) {
@@ -665,7 +672,9 @@ Status Design(const v1::ModeShapeRequest& request, v1::ModeShapeResult* result,
         continue;
       }
       int end = k;
-      while (end + 1 < grid && base_distance(end + 1) < radius) ++end;
+      for (int next = k + 1; next < grid && freq(next) <= freq(end) * 1.05; ++next) {
+        if (base_distance(next) < radius) end = next;
+      }
       int best = -1;
       for (int p : peaks) {
         if (freq(p) >= freq(k) / 1.25 && freq(p) <= freq(end) * 1.25 &&
