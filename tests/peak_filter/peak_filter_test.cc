@@ -1,0 +1,406 @@
+// The peak_filter plugin (DESIGN.md §3.1, M ch. 7) on the simulated 6-DOF scan stage of
+// clients/sim/make_scan_stage.py. Every acceptance figure is recomputed here from the request and
+// the returned parameters, not through the plugin's code path: the filter from its biquad (and from
+// an own Tustin formula), the closed loops by 6 x 6 solves per frequency, lambda by the eigenvalues
+// of |P_lm / P_mm|, the circle from (7.14)-(7.15).
+#include "peak_filter.h"
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "servotune/sdk/json.h"
+
+namespace servotune {
+namespace {
+
+using Complex = std::complex<double>;
+const std::string kData = PEAK_FILTER_DATA;
+const std::string kCli = std::string(SERVOTUNE_BINARY_DIR) + "/bin/servotune";
+constexpr double kPi = 3.14159265358979323846;
+
+v1::PeakFilterRequest Load(const std::string& name) {
+  v1::PeakFilterRequest request;
+  const Status s = ReadJsonFile(kData + "/" + name, &request);
+  EXPECT_TRUE(s.ok()) << s.ToString();
+  return request;
+}
+
+// The request's data as plain complex arrays, per grid point.
+struct Stage {
+  int n = 0, K = 0;
+  Eigen::ArrayXd f;
+  std::vector<Eigen::MatrixXcd> P, C;  // C diagonal
+  std::vector<Eigen::VectorXcd> e, d;  // d = (I + P C) e (7.10)
+};
+
+Eigen::MatrixXcd At(const v1::FrequencyResponse& r, int k) {
+  const int o = static_cast<int>(r.outputs()), i = static_cast<int>(r.inputs());
+  Eigen::MatrixXcd m(o, i);
+  for (int a = 0; a < o; ++a)
+    for (int b = 0; b < i; ++b) {
+      const int at = (k * o + a) * i + b;
+      m(a, b) = Complex(r.re(at), r.im(at));
+    }
+  return m;
+}
+
+Stage ReadStage(const v1::PeakFilterRequest& r) {
+  Stage s;
+  s.n = static_cast<int>(r.plant().outputs());
+  s.K = r.plant().freq_hz_size();
+  s.f = Eigen::Map<const Eigen::ArrayXd>(r.plant().freq_hz().data(), s.K);
+  for (int k = 0; k < s.K; ++k) {
+    s.P.push_back(At(r.plant(), k));
+    s.C.push_back(At(r.controller(), k).diagonal().asDiagonal());
+    s.e.push_back(At(r.error_spectrum(), k).col(0));
+    s.d.push_back((Eigen::MatrixXcd::Identity(s.n, s.n) + s.P[k] * s.C[k]) * s.e[k]);
+  }
+  return s;
+}
+
+// The returned discrete filter at z = exp(j 2 pi f T).
+Eigen::ArrayXcd BiquadResponse(const v1::DiscreteFilter& filter, const Eigen::ArrayXd& f) {
+  Eigen::ArrayXcd h(f.size());
+  for (int k = 0; k < f.size(); ++k) {
+    const Complex q = std::exp(Complex(0, -2 * kPi * f[k] * filter.sample_time_s()));
+    Complex v = filter.gain();
+    for (const auto& s : filter.sections())
+      v *= (s.b0() + q * (s.b1() + q * s.b2())) / (1.0 + q * (s.a1() + q * s.a2()));
+    h[k] = v;
+  }
+  return h;
+}
+
+// (7.1) as implemented at T by Tustin pre-warped at w: s = j Omega, Omega = w tan(pi f T) /
+// tan(w T / 2); T = 0: Omega = 2 pi f.
+Eigen::ArrayXcd PeakResponse(double f0, double rho, double eta, double T, const Eigen::ArrayXd& f) {
+  const double w = 2 * kPi * f0;
+  Eigen::ArrayXcd h(f.size());
+  for (int k = 0; k < f.size(); ++k) {
+    const double omega =
+        T > 0 ? w * std::tan(kPi * f[k] * T) / std::tan(w * T / 2) : 2 * kPi * f[k];
+    const Complex s(0, omega);
+    h[k] = (s * s + 2 * rho * w * s + w * w) / (s * s + 2 * eta * w * s + w * w);
+  }
+  return h;
+}
+
+double PerronRoot(const Eigen::MatrixXcd& p) {
+  const int n = static_cast<int>(p.rows());
+  Eigen::MatrixXd m = Eigen::MatrixXd::Zero(n, n);
+  for (int l = 0; l < n; ++l)
+    for (int j = 0; j < n; ++j)
+      if (l != j) m(l, j) = std::abs(p(l, j) / p(j, j));  // (7.16)
+  return Eigen::EigenSolver<Eigen::MatrixXd>(m).eigenvalues().cwiseAbs().maxCoeff();
+}
+
+// The first gain crossover of a loop, interpolated in log|L| over log f.
+double Crossover(const Eigen::ArrayXd& f, const Eigen::ArrayXcd& loop) {
+  for (int k = 0; k + 1 < f.size(); ++k) {
+    const double a = std::log(std::abs(loop[k])), b = std::log(std::abs(loop[k + 1]));
+    if ((a >= 0) != (b >= 0)) {
+      return std::exp(std::log(f[k]) + (0 - a) / (b - a) * (std::log(f[k + 1]) - std::log(f[k])));
+    }
+  }
+  return 0;
+}
+
+double Rms(const Eigen::ArrayXd& f, const Eigen::ArrayXd& power) {
+  double sum = 0;
+  for (int k = 0; k + 1 < f.size(); ++k) sum += 0.5 * (f[k + 1] - f[k]) * (power[k] + power[k + 1]);
+  return std::sqrt(sum);
+}
+
+struct Checked {
+  double circle_activity = 1, gershgorin_activity = 1;  // min relative margins (right-left)/right
+  double alpha_initial_fixed = 0;
+  double s_peak_db_before = 0, s_peak_db_after = 0;
+};
+
+// (7.19)-(7.22) at every grid point for the returned alpha, recomputed from the request.
+Checked CheckAxis(const v1::PeakFilterRequest& request, const Stage& s,
+                  const v1::PeakFilterAxis& axis, double gm_db = 4, double pm_deg = 20,
+                  double beta = 2) {
+  Checked out;
+  const int l = static_cast<int>(axis.axis());
+  const double T = request.sample_time_s();
+  const double rho = axis.rho(), eta = axis.eta(), alpha = axis.alpha();
+  EXPECT_LE(beta * eta, rho * (1 + 1e-9)) << axis.name();  // (7.22)
+  EXPECT_LE(rho, 1 + 1e-12);
+  EXPECT_GE(eta, 0);
+  const Eigen::ArrayXcd F = PeakResponse(axis.frequency_hz(), rho, eta, T, s.f);
+  if (T > 0) {
+    const Eigen::ArrayXcd biquad = BiquadResponse(axis.filter().discrete(), s.f);
+    EXPECT_LT(((biquad - F).abs() / F.abs()).maxCoeff(), 1e-8) << axis.name();
+  }
+  // (7.14)-(7.15).
+  const double g = std::pow(10, gm_db / 20), phi = pm_deg * kPi / 180;
+  const double sigma = (g * g - 1) / (2 * g * (g * std::cos(phi) - 1));
+  const double r_m =
+      ((g - 1) * (g - 1) + 2 * g * (1 - std::cos(phi))) / (2 * g * (g * std::cos(phi) - 1));
+  Eigen::ArrayXcd L0(s.K);
+  for (int k = 0; k < s.K; ++k) L0[k] = s.P[k](l, l) * s.C[k](l, l);
+  const double fc = Crossover(s.f, L0);
+  EXPECT_NEAR(axis.crossover_hz(), fc, 1e-9 * fc);
+  const Eigen::ArrayXcd F0 = PeakResponse(axis.frequency_hz(), 1e-2, 1e-3, T, s.f);
+  out.alpha_initial_fixed = std::numeric_limits<double>::infinity();
+  bool initial_robust = true;
+  for (int k = 0; k < s.K; ++k) {
+    const Complex L = L0[k] * F[k];
+    const double d = std::abs(s.d[k](l));
+    // (7.19): alpha |d| |S_w| <= 1, i.e. alpha |d F_d| <= |L0 F_n + F_d|.
+    EXPECT_LE(alpha * d, std::abs(1.0 + L) * (1 + 1e-9)) << axis.name() << " k " << k;
+    // (7.20).
+    EXPECT_GE(std::abs(L + sigma), r_m * (1 - 1e-9)) << axis.name() << " k " << k;
+    out.circle_activity = std::min(out.circle_activity, 1 - r_m / std::abs(L + sigma));
+    if (s.f[k] >= fc / 2 && s.f[k] < 2 * fc) {
+      const double lambda = PerronRoot(s.P[k]);
+      // (7.21) with (7.17): lambda |L| <= |1 + L|.
+      EXPECT_LE(lambda * std::abs(L), std::abs(1.0 + L) * (1 + 1e-9)) << axis.name() << " k " << k;
+      out.gershgorin_activity =
+          std::min(out.gershgorin_activity, 1 - lambda * std::abs(L) / std::abs(1.0 + L));
+      initial_robust =
+          initial_robust && lambda * std::abs(L0[k] * F0[k]) <= std::abs(1.0 + L0[k] * F0[k]);
+    }
+    initial_robust = initial_robust && std::abs(L0[k] * F0[k] + sigma) >= r_m;
+    if (d > 0)
+      out.alpha_initial_fixed =
+          std::min(out.alpha_initial_fixed, std::abs(1.0 + L0[k] * F0[k]) / d);
+  }
+  if (!initial_robust) out.alpha_initial_fixed = 0;
+  return out;
+}
+
+// S = (I + P C F)^-1 and e_w = S_w (I + P C) e (7.29) with the filters of `result`.
+struct ClosedLoops {
+  std::vector<Eigen::MatrixXcd> S0, Sw;
+  std::vector<Eigen::VectorXcd> ew;
+  double loci_after = 1e300;
+};
+ClosedLoops Close(const v1::PeakFilterRequest& request, const Stage& s,
+                  const v1::PeakFilterResult& result) {
+  std::vector<Eigen::ArrayXcd> F(s.n, Eigen::ArrayXcd::Ones(s.K));
+  for (const auto& a : result.axes())
+    if (a.feasible())
+      F[a.axis()] = PeakResponse(a.frequency_hz(), a.rho(), a.eta(), request.sample_time_s(), s.f);
+  ClosedLoops c;
+  const Eigen::MatrixXcd I = Eigen::MatrixXcd::Identity(s.n, s.n);
+  for (int k = 0; k < s.K; ++k) {
+    Eigen::VectorXcd fk(s.n);
+    for (int l = 0; l < s.n; ++l) fk[l] = F[l][k];
+    const Eigen::MatrixXcd Lw = s.P[k] * s.C[k] * fk.asDiagonal();
+    c.S0.push_back((I + s.P[k] * s.C[k]).inverse());
+    c.Sw.push_back((I + Lw).inverse());
+    c.ew.push_back(c.Sw.back() * s.d[k]);
+    const Eigen::VectorXcd lambda = Eigen::ComplexEigenSolver<Eigen::MatrixXcd>(Lw).eigenvalues();
+    c.loci_after = std::min(c.loci_after, (lambda.array() + 1.0).abs().minCoeff());
+  }
+  return c;
+}
+
+TEST(PeakFilter, XAxisDesignMeetsTheAcceptance) {
+  const v1::PeakFilterRequest request = Load("peak_filter_request.json");
+  v1::PeakFilterResult result;
+  const Status status = peak_filter::DesignPeakFilters(request, &result);
+  ASSERT_TRUE(status.ok()) << status.ToString();
+  ASSERT_TRUE(result.feasible()) << result.explanation();
+  ASSERT_EQ(result.axes_size(), 1);
+  const v1::PeakFilterAxis& x = result.axes(0);
+  EXPECT_EQ(x.axis(), 0u);
+  EXPECT_NEAR(x.frequency_hz(), 6.54, 0.05);  // the largest peak of the scan error
+  const Stage stage = ReadStage(request);
+  const Checked checked = CheckAxis(request, stage, x);
+  // Better than the initial filter held fixed (computed here, and as the plugin reports it).
+  EXPECT_GT(checked.alpha_initial_fixed, 0);
+  EXPECT_NEAR(x.alpha_initial_filter(), checked.alpha_initial_fixed,
+              1e-9 * checked.alpha_initial_fixed);
+  EXPECT_GT(x.alpha(), checked.alpha_initial_fixed);
+  // Not needlessly conservative: the circle and the Gershgorin bands limit the design.
+  EXPECT_LE(checked.circle_activity, 0.01);
+  EXPECT_LE(checked.gershgorin_activity, 0.01);
+  // |S_xx| at the peak, from the MIMO closed loops.
+  const ClosedLoops loops = Close(request, stage, result);
+  int k_peak = 0;
+  (stage.f - x.frequency_hz()).abs().minCoeff(&k_peak);
+  const double before_db = 20 * std::log10(std::abs(loops.S0[k_peak](0, 0)));
+  const double after_db = 20 * std::log10(std::abs(loops.Sw[k_peak](0, 0)));
+  EXPECT_LE(after_db - before_db, -5.0);
+  EXPECT_NEAR(x.sensitivity_at_peak_db_before(), before_db, 1e-8);
+  EXPECT_NEAR(x.sensitivity_at_peak_db_after(), after_db, 1e-8);
+  // The scan-error RMS (7.29).
+  Eigen::ArrayXd p0(stage.K), pw(stage.K);
+  for (int k = 0; k < stage.K; ++k) {
+    p0[k] = std::norm(stage.e[k](0));
+    pw[k] = std::norm(loops.ew[k](0));
+  }
+  const double rms0 = Rms(stage.f, p0), rmsw = Rms(stage.f, pw);
+  EXPECT_LT(rmsw, rms0);
+  EXPECT_NEAR(x.rms_error_before(), rms0, 1e-9 * rms0);
+  EXPECT_NEAR(x.rms_error_after(), rmsw, 1e-9 * rms0);
+  EXPECT_NEAR(result.loci_distance_after(), loops.loci_after, 1e-9);
+  EXPECT_GT(loops.loci_after, 0);
+  std::cout << "x axis: f " << x.frequency_hz() << " Hz, rho " << x.rho() << ", eta " << x.eta()
+            << ", alpha " << x.alpha() << " (initial filter fixed " << checked.alpha_initial_fixed
+            << "), |S_xx| at f " << before_db << " -> " << after_db << " dB, RMS " << rms0 << " -> "
+            << rmsw << ", activity circle " << checked.circle_activity << " gershgorin "
+            << checked.gershgorin_activity << ", " << 1e3 * x.time_s() << " ms\n";
+}
+
+TEST(PeakFilter, DisturbanceSpectrumGivesTheSameDesignAsTheErrorSpectrum) {
+  v1::PeakFilterRequest request = Load("peak_filter_request.json");
+  request.set_omit_log(true);
+  v1::PeakFilterResult from_e;
+  ASSERT_TRUE(peak_filter::DesignPeakFilters(request, &from_e).ok());
+  // d = (I + P C) e (7.10), computed here.
+  const Stage stage = ReadStage(request);
+  v1::FrequencyResponse d = request.error_spectrum();
+  for (int k = 0; k < stage.K; ++k)
+    for (int l = 0; l < stage.n; ++l) {
+      d.set_re(k * stage.n + l, stage.d[k](l).real());
+      d.set_im(k * stage.n + l, stage.d[k](l).imag());
+    }
+  request.clear_error_spectrum();
+  *request.mutable_disturbance_spectrum() = d;
+  v1::PeakFilterResult from_d;
+  ASSERT_TRUE(peak_filter::DesignPeakFilters(request, &from_d).ok());
+  ASSERT_TRUE(from_d.feasible());
+  EXPECT_NEAR(from_d.axes(0).alpha(), from_e.axes(0).alpha(), 1e-6 * from_e.axes(0).alpha());
+  EXPECT_NEAR(from_d.axes(0).rho(), from_e.axes(0).rho(), 1e-5 * from_e.axes(0).rho());
+  EXPECT_NEAR(from_d.axes(0).eta(), from_e.axes(0).eta(), 1e-5 * from_e.axes(0).eta());
+}
+
+TEST(PeakFilter, NativeAndIpoptAgreeWithinTheBisectionTolerance) {
+  v1::PeakFilterRequest request = Load("peak_filter_request.json");
+  request.set_omit_log(true);
+  v1::PeakFilterResult native, ipopt;
+  ASSERT_TRUE(peak_filter::DesignPeakFilters(request, &native).ok());
+  request.set_solver("ipopt");
+  const Status s = peak_filter::DesignPeakFilters(request, &ipopt);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  ASSERT_TRUE(native.feasible() && ipopt.feasible()) << ipopt.explanation();
+  const auto &a = native.axes(0), &b = ipopt.axes(0);
+  EXPECT_LE(std::max(a.alpha(), b.alpha()) / std::min(a.alpha(), b.alpha()), 1.01);
+  EXPECT_NEAR(a.rho(), b.rho(), 0.01 * a.rho());
+  EXPECT_NEAR(a.eta(), b.eta(), 0.01 * a.eta());
+  std::cout << "native: alpha " << a.alpha() << " rho " << a.rho() << " eta " << a.eta() << " ("
+            << 1e3 * a.time_s() << " ms); ipopt: alpha " << b.alpha() << " rho " << b.rho()
+            << " eta " << b.eta() << " (" << 1e3 * b.time_s() << " ms)\n";
+}
+
+TEST(PeakFilter, AllSixAxesAtOnce) {
+  const v1::PeakFilterRequest request = Load("peak_filter_request_all_axes.json");
+  v1::PeakFilterResult result;
+  const Status status = peak_filter::DesignPeakFilters(request, &result);
+  ASSERT_TRUE(status.ok()) << status.ToString();
+  ASSERT_EQ(result.axes_size(), 6) << result.report();
+  EXPECT_TRUE(result.feasible()) << result.explanation();
+  const Stage stage = ReadStage(request);
+  for (const auto& axis : result.axes()) {
+    EXPECT_TRUE(axis.feasible()) << axis.name() << ": " << axis.explanation();
+    CheckAxis(request, stage, axis);
+    EXPECT_GT(axis.alpha(), axis.alpha_initial_filter()) << axis.name();
+    EXPECT_LT(axis.sensitivity_at_peak_db_after(), axis.sensitivity_at_peak_db_before());
+  }
+  // The MIMO loop with all six filters, recomputed.
+  const ClosedLoops loops = Close(request, stage, result);
+  EXPECT_NEAR(result.loci_distance_after(), loops.loci_after, 1e-9);
+  EXPECT_GT(loops.loci_after, 0);
+  std::cout << result.report().substr(0, result.report().find("  bisection"));
+}
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+int RunCommand(const std::string& command) {
+  const int rc = std::system(command.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+TEST(PeakFilter, MarginsTheLoopAlreadyViolatesGiveExitCode3AndTheExplanation) {
+  const std::string out = testing::TempDir() + "peak_filter_infeasible.json";
+  std::filesystem::remove(out);
+  EXPECT_EQ(RunCommand(kCli + " design peak_filter --local --plugin-dir " + SERVOTUNE_PLUGIN_DIR +
+                       " --request " + kData + "/peak_filter_request_infeasible.json --out " + out +
+                       " > /dev/null 2>&1"),
+            3);
+  v1::PeakFilterResult result;
+  ASSERT_TRUE(ParseJson(Slurp(out), &result).ok());
+  EXPECT_FALSE(result.feasible());
+  ASSERT_EQ(result.axes_size(), 1);
+  EXPECT_FALSE(result.axes(0).feasible());
+  EXPECT_NE(result.explanation().find("circle (7.20) fails already without a filter"),
+            std::string::npos)
+      << result.explanation();
+  EXPECT_NE(result.explanation().find("smaller margins"), std::string::npos);
+  // The initial checks say where: the circle fails near the crossover.
+  bool circle_fails = false;
+  for (const auto& c : result.axes(0).initial_checks())
+    if (c.constraint() == "circle (7.20)" && c.worst_margin() < 0 && !c.relax().empty())
+      circle_fails = true;
+  EXPECT_TRUE(circle_fails);
+}
+
+struct BadInput {
+  const char* what;
+  void (*mutate)(v1::PeakFilterRequest*);
+  const char* field;
+};
+
+TEST(PeakFilter, BadInputIsRejectedNamingTheField) {
+  const v1::PeakFilterRequest good = Load("peak_filter_request.json");
+  const BadInput cases[] = {
+      {"no plant", [](v1::PeakFilterRequest* r) { r->clear_plant(); }, "plant"},
+      {"NaN in the plant", [](v1::PeakFilterRequest* r) { r->mutable_plant()->set_re(7, NAN); },
+       "plant.re"},
+      {"non-diagonal controller",
+       [](v1::PeakFilterRequest* r) { r->mutable_controller()->set_re(1, 0.5); },
+       "controller.re[k=0][out=0][in=1]"},
+      {"both spectra",
+       [](v1::PeakFilterRequest* r) { *r->mutable_disturbance_spectrum() = r->error_spectrum(); },
+       "error_spectrum"},
+      {"no spectrum", [](v1::PeakFilterRequest* r) { r->clear_error_spectrum(); },
+       "error_spectrum"},
+      {"axis out of range", [](v1::PeakFilterRequest* r) { r->add_axes(6); }, "axes[1]"},
+      {"axis twice", [](v1::PeakFilterRequest* r) { r->add_axes(0); }, "axes[1]"},
+      {"peak frequency outside the grid",
+       [](v1::PeakFilterRequest* r) {
+         for (int i = 0; i < 6; ++i) r->add_peak_frequency_hz(i == 2 ? 900.0 : 0.0);
+       },
+       "peak_frequency_hz[2]"},
+      {"beta <= 1", [](v1::PeakFilterRequest* r) { r->set_beta(0.5); }, "beta"},
+      {"eta_init above rho_init / beta", [](v1::PeakFilterRequest* r) { r->set_eta_init(0.008); },
+       "eta_init"},
+      {"unknown solver", [](v1::PeakFilterRequest* r) { r->set_solver("mosek"); }, "solver"},
+      {"one-sided band", [](v1::PeakFilterRequest* r) { r->add_gershgorin_band(0.5); },
+       "gershgorin_band"},
+      {"phase margin 95", [](v1::PeakFilterRequest* r) { r->set_phase_margin_deg(95); },
+       "phase_margin_deg"},
+      {"alpha_max below alpha_min", [](v1::PeakFilterRequest* r) { r->set_alpha_max(10); },
+       "alpha_max"},
+      {"sample time too long", [](v1::PeakFilterRequest* r) { r->set_sample_time_s(0.01); },
+       "sample_time_s"},
+  };
+  for (const auto& bad : cases) {
+    v1::PeakFilterRequest request = good;
+    bad.mutate(&request);
+    v1::PeakFilterResult result;
+    const Status s = peak_filter::DesignPeakFilters(request, &result);
+    EXPECT_EQ(s.code(), StatusCode::kInvalidArgument) << bad.what << ": " << s.ToString();
+    EXPECT_EQ(s.field().rfind(bad.field, 0), 0u) << bad.what << ": " << s.ToString();
+  }
+}
+
+}  // namespace
+}  // namespace servotune
