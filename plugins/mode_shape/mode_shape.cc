@@ -41,19 +41,24 @@ std::string Format(const char* format, Args... args) {
 double Abs(Complex z) { return std::sqrt(z.real() * z.real() + z.imag() * z.imag()); }
 double Db(double ratio) { return 20.0 * std::log10(ratio); }
 
+// (23) for n = theta.size() + 1 entries into b: the one implementation ShapeFromAngles and the
+// allocation-free cost share.
+void ShapeFromAnglesInto(const double* theta, int n, double* b) {
+  double p = 1.0;  // prod_{m <= j} cos t_m
+  for (int j = 0; j < n - 1; ++j) {
+    b[n - 1 - j] = p * std::sin(theta[j]);
+    p *= std::cos(theta[j]);
+  }
+  b[0] = p;
+}
+
 }  // namespace
 
 // ---- (23), (11) --------------------------------------------------------------------------------
 
 Eigen::VectorXd ShapeFromAngles(const Eigen::VectorXd& theta_rad) {
-  const int n = static_cast<int>(theta_rad.size()) + 1;
-  Eigen::VectorXd b(n);
-  double p = 1.0;  // prod_{m <= j} cos t_m
-  for (int j = 0; j < n - 1; ++j) {
-    b(n - 1 - j) = p * std::sin(theta_rad(j));
-    p *= std::cos(theta_rad(j));
-  }
-  b(0) = p;
+  Eigen::VectorXd b(theta_rad.size() + 1);
+  ShapeFromAnglesInto(theta_rad.data(), static_cast<int>(b.size()), b.data());
   return b;
 }
 
@@ -91,13 +96,7 @@ ModeShapeCost::ModeShapeCost(const std::vector<Eigen::MatrixXcd>& lines, Side si
 }
 
 double ModeShapeCost::operator()(const Eigen::VectorXd& theta) const {
-  // (23) into the scratch vector.
-  double p = 1.0;
-  for (int j = 0; j < n_ - 1; ++j) {
-    b_(n_ - 1 - j) = p * std::sin(theta(j));
-    p *= std::cos(theta(j));
-  }
-  b_(0) = p;
+  ShapeFromAnglesInto(theta.data(), n_, b_.data());
   return AtUnitShape(b_.data());
 }
 
@@ -606,6 +605,7 @@ Status Design(const v1::ModeShapeRequest& request, v1::ModeShapeResult* result,
     return InvalidArgument("sample_time_s", Format("%g is not a finite value >= 0", sample_time_s));
   }
   if (sample_time_s == 0.0) sample_time_s = controller->sample_time_s;
+  if (sample_time_s == 0.0) sample_time_s = plant->sample_time_s;
   ModeShapeOptions options;
   if (request.ga().population() != 0)
     options.ga.population = static_cast<int>(request.ga().population());
@@ -614,11 +614,14 @@ Status Design(const v1::ModeShapeRequest& request, v1::ModeShapeResult* result,
   options.ga.seed = request.ga().seed();
   if (options.ga.population < 2 || options.ga.population > 100000) {
     return InvalidArgument("ga.population",
-                           Format("%d is not in [2, 100000]", options.ga.population));
+                           Format("%u is not in [2, 100000]", request.ga().population()));
   }
-  if (options.ga.generations > 10000) {
+  if (options.ga.generations < 1 || options.ga.generations > 10000 ||
+      static_cast<double>(options.ga.population) * options.ga.generations > 1e7) {
     return InvalidArgument("ga.generations",
-                           Format("%d is more than 10000", options.ga.generations));
+                           Format("%u is not in [1, 10000] or population x generations exceeds "
+                                  "1e7 evaluations per mode",
+                                  request.ga().generations()));
   }
   options.refine = !request.has_refine() || request.refine();
 
@@ -700,7 +703,9 @@ Status Design(const v1::ModeShapeRequest& request, v1::ModeShapeResult* result,
   if (sample_time_s > 0.0) {
     for (int i = 0; i < modes; ++i) {
       if (targets[i] >= 0.5 / sample_time_s) {
-        return InvalidArgument(Format("mode_frequencies_hz[%d]", i),
+        return InvalidArgument(request.mode_frequencies_hz_size() > 0
+                                   ? Format("mode_frequencies_hz[%d]", i)
+                                   : std::string("sample_time_s"),
                                Format("%g Hz is not below the Nyquist frequency %g Hz of "
                                       "sample_time_s %g",
                                       targets[i], 0.5 / sample_time_s, sample_time_s));

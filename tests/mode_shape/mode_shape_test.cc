@@ -433,6 +433,15 @@ TEST(ModeShapeInput, BadInputIsRejectedNamingTheField) {
        "circle_radius"},
       {"population of one", [](v1::ModeShapeRequest* r) { r->mutable_ga()->set_population(1); },
        "ga.population"},
+      {"generations beyond int",
+       [](v1::ModeShapeRequest* r) { r->mutable_ga()->set_generations(4000000000u); },
+       "ga.generations"},
+      {"too many evaluations",
+       [](v1::ModeShapeRequest* r) {
+         r->mutable_ga()->set_population(100000);
+         r->mutable_ga()->set_generations(1000);
+       },
+       "ga.generations"},
       {"negative sample time", [](v1::ModeShapeRequest* r) { r->set_sample_time_s(-1); },
        "sample_time_s"},
   };
