@@ -4,9 +4,8 @@ servotune_test(${CMAKE_CURRENT_SOURCE_DIR}/mode_shape_test.cc servotune_mode_sha
 add_dependencies(mode_shape_test servotune servotune_plugin_mode_shape)
 
 servotune_test(${CMAKE_CURRENT_SOURCE_DIR}/mode_shape_server_test.cc servotune_mode_shape_method
-  servotune_integration_harness servotune_bus)
-target_include_directories(mode_shape_server_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/integration
-  ${PROJECT_SOURCE_DIR}/server/src)
+  servotune_integration_harness servotune_bus)  # servotune_bus: bus::DesignClient
+target_include_directories(mode_shape_server_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/integration)
 add_dependencies(mode_shape_server_test servotune servotuned servotune-worker
   servotune_plugin_mode_shape)
 
