@@ -66,6 +66,9 @@ constexpr double kDefaultTrustRegion = 0.5;
 // The true violation (relative to |1 + L|) an accepted iterate may have: the interior-point
 // solutions meet their constraints to about this.
 constexpr double kFeasibilityTolerance = 1e-8;
+// A point seeds the working set when its constraint is this close to active (tightness 1) at the
+// iterate; 0.8 gave the fewest screening rounds per CCP iteration on the HDD benchmark.
+constexpr double kSeedTightness = 0.8;
 
 std::string Fmt(const char* format, double a) {
   char buffer[64];
@@ -500,37 +503,45 @@ class ResonantDesign : public ccp::Convexification {
     }
   }
 
-  // Per family and case, the point where its constraint is tightest at x_k, and the objective rows
-  // at the filter frequencies.
+  // The points whose constraint is nearly active at x_k: per family and case the local maxima of
+  // its tightness (1 = active) above kSeedTightness, and the tightest point. Most of them are the
+  // active set of the next subproblem, so screening needs fewer rounds.
   std::vector<int> SeedPoints(const VectorXd& x_k) override {
     Linearise(x_k);
     const Loops& loops = Cached(x_k);
+    const double gamma = x_k[gamma_index()];
     std::vector<int> seeds;
+    ArrayXd tightness(K_);
     for (size_t f = 0; f < families_.size(); ++f) {
       for (int c = 0; c < C_; ++c) {
-        Index k = 0;
         switch (families_[f]) {
-          case Family::kObjective:
-            (d_scaled_.col(c) / lin_abs_w_.col(c)).maxCoeff(&k);
+          case Family::kObjective:  // gamma |d| / |w|
+            tightness = gamma * d_scaled_.col(c) / lin_abs_w_.col(c);
             break;
-          case Family::kModulus:
-            lin_abs_w_.col(c).minCoeff(&k);
+          case Family::kModulus:  // r_c / |w|
+            tightness = modulus_bound_[c] / lin_abs_w_.col(c);
             break;
-          case Family::kPhase:
-            ((w_given_.col(c).conjugate() * loops.w.col(c)).real() / abs_w_given_.col(c) /
-             lin_abs_w_.col(c))
-                .minCoeff(&k);
+          case Family::kPhase:  // 1 - cos(angle((1 + L) / (1 + G)))
+            tightness = 1.0 - (w_given_.col(c).conjugate() * loops.w.col(c)).real() /
+                                  (abs_w_given_.col(c) * lin_abs_w_.col(c));
             break;
-          case Family::kStroke:
-            (loops.lp.col(c).abs() * d_stroke_.col(c) / lin_abs_w_.col(c)).maxCoeff(&k);
+          case Family::kStroke:  // |y_p| / y_p,max
+            tightness = loops.lp.col(c).abs() * d_stroke_.col(c) / lin_abs_w_.col(c);
             break;
         }
-        seeds.push_back(PointIndex(static_cast<int>(f), c, static_cast<int>(k)));
+        Index tightest;
+        tightness.maxCoeff(&tightest);
+        seeds.push_back(PointIndex(static_cast<int>(f), c, static_cast<int>(tightest)));
+        for (int k = 1; k + 1 < K_; ++k) {
+          if (tightness[k] >= kSeedTightness && tightness[k] >= tightness[k - 1] &&
+              tightness[k] >= tightness[k + 1] && k != tightest) {
+            seeds.push_back(PointIndex(static_cast<int>(f), c, k));
+          }
+        }
       }
     }
     return seeds;
   }
-
   int iterations_started() const { return linearisations_; }
 
  private:
@@ -664,10 +675,14 @@ Status Design(const v1::ResonantFilterRequest& request, v1::ResonantFilterResult
   options.use_screening = !settings.full_grid;
   options.screening.initial_stride = std::max(50, design.grid_size() / 1000);
   options.screening.max_points_per_round = 400;
+  // The seeds (SeedPoints) cover the neighbourhoods that matter; grid neighbours of violated
+  // points only made the working sets larger (measured: 30 % more points, no fewer rounds).
+  options.screening.neighbours = 0;
   options.screening.violation_tolerance = 1e-9;
   options.solver.backend = settings.backend;
-  // 1e-8: the default 1e-9 ran into the iteration limit on some late subproblems (the stroke
-  // cones at the optimum), at no gain in the design.
+  // 1e-8: at the default 1e-9 the native method ran into its iteration limit on the late
+  // subproblems (three failed solves and trust-region cuts before the last steps), at no gain in
+  // the design; an accepted step is checked against (6.14) itself anyway.
   options.solver.feasibility_tolerance = 1e-8;
   options.solver.gap_tolerance = 1e-8;
   if (std::string error; !options.IsValid(&error)) {
