@@ -303,6 +303,39 @@ TEST(ResonantFilter, NativeAndIpoptGiveTheSameDesignOnAThinnedGrid) {
   EXPECT_LT(native.worst_error_after_m(), 0.8 * native.worst_error_before_m());
 }
 
+// One actuator only, without the phase condition: the other filter stays 1, the bounds that are
+// still asked for hold, and the error still falls.
+TEST(ResonantFilter, PztOnlyDesignLeavesTheVcmFilterAtOne) {
+  if (!HaveData()) GTEST_SKIP();
+  HddBenchmarkOptions options;
+  options.cases = {2, 5};
+  options.stride = 10;
+  auto request = LoadHddBenchmark(DataDir(), options);
+  ASSERT_TRUE(request.ok());
+  request->set_omit_spectra(true);
+  request->set_actuators(v1::RESONANT_ACTUATORS_PZT);
+  request->set_phase_condition(false);
+  v1::ResonantFilterResult result;
+  ASSERT_TRUE(Design(*request, &result).ok());
+  ASSERT_TRUE(result.feasible()) << result.explanation();
+  ASSERT_EQ(result.filters_size(), 2);
+  EXPECT_EQ(result.filters(1).actuator(), "vcm");
+  double pzt_action = 0;
+  for (const auto& t : result.filters(0).terms())
+    pzt_action += std::abs(t.rho1()) + std::abs(t.rho2());
+  for (const auto& t : result.filters(1).terms()) {
+    EXPECT_EQ(t.rho1(), 0.0);
+    EXPECT_EQ(t.rho2(), 0.0);
+  }
+  EXPECT_GT(pzt_action, 0.0);
+  EXPECT_TRUE(result.filters(1).filter().discrete().sections().empty());
+  EXPECT_LT(result.worst_error_after_m(), result.worst_error_before_m());
+  for (const auto& r : result.cases()) {
+    EXPECT_GE(r.modulus_margin_after(), r.modulus_margin_bound() * (1 - 1e-8)) << r.name();
+    EXPECT_LE(r.stroke_after_m(), r.stroke_limit_m() * (1 + 1e-8)) << r.name();
+  }
+}
+
 // A small synthetic request for input checks.
 v1::ResonantFilterRequest SmallRequest() {
   v1::ResonantFilterRequest r;
