@@ -356,6 +356,10 @@ StatusOr<AxisDesign> DesignAxis(const AxisProblem& problem, const AxisOptions& o
   std::vector<int> working_set;  // the last trial's, seeding the next one's screening
   ccp::FeasibilityTest test = [&](double alpha,
                                   const Eigen::VectorXd& warm) -> StatusOr<ccp::FeasibilityResult> {
+    if (options.keep_going &&
+        !options.keep_going(static_cast<int>(design.bisection.size()), alpha)) {
+      return Status(StatusCode::kCancelled, "cancelled by request");
+    }
     AlphaFeasibility feasibility(constraints, alpha, warm.head<2>(), working_set);
     // Start from the warm (rho, eta) with the smallest s that makes it truly feasible.
     Eigen::VectorXd x(3);

@@ -32,6 +32,7 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -63,6 +64,9 @@ struct AxisOptions {
   double eta_init = 1e-3;
   conic::Backend backend = conic::Backend::kNative;
   bool keep_ccp_reports = true;  // the per-iteration table of every CCP in BisectionRecord
+  // Called before every bisection trial (0-based) with its alpha; returning false stops the
+  // design with kCancelled. Empty: never stops.
+  std::function<bool(int trial, double alpha)> keep_going;
 };
 
 // The worst point of one constraint family at (rho, eta, alpha): the smallest relative margin

@@ -204,6 +204,17 @@ std::string Relax(const std::string& family) {
   return "";
 }
 
+// When the loop without a filter already fails a family, the filter gain is not the cause.
+std::string RelaxWithoutFilter(const std::string& family) {
+  if (family.rfind("circle", 0) == 0) {
+    return "smaller margins (gain_margin_db, phase_margin_deg), or retune the controller";
+  }
+  if (family.rfind("gershgorin", 0) == 0) {
+    return "better decoupling (a smaller interaction index), or a narrower gershgorin_band";
+  }
+  return Relax(family);
+}
+
 void ToProto(const FamilyMargin& m, v1::ConstraintCheck* proto) {
   proto->set_constraint(m.name);
   proto->set_worst_margin(m.margin);
@@ -494,30 +505,40 @@ Status DesignPeakFilters(const v1::PeakFilterRequest& request, v1::PeakFilterRes
           "[%g, %g) x f_c is undefined",
           axis_name(l).c_str(), cfg.band_lower, cfg.band_upper);
     } else {
+      // Progress per bisection trial (about 11 per axis with the defaults).
+      axis_options.keep_going = [&](int trial, double alpha) {
+        const double done = static_cast<double>(ai) + std::min(0.95, trial / 12.0);
+        context.Report(done / static_cast<double>(axes.size()), trial, alpha,
+                       axis_name(l) + Format(": bisection trial %d, alpha %.4g", trial + 1, alpha));
+        return !context.cancelled();
+      };
       StatusOr<AxisDesign> design = DesignAxis(p, axis_options);
       if (!design.ok()) return design.status();
       w.design = *design;
       if (!w.design.feasible) {
+        // The loop without a filter (F = 1) already failing a robustness family is the cause;
+        // otherwise say what fails at the CCP's closest point.
         std::string why;
         for (const FamilyMargin& m : unfiltered) {
           if (m.name.rfind("performance", 0) != 0 && m.margin < 0) {
             why += Format(
-                "; %s fails already without a filter at %.4g Hz (margin %.3g %%): "
-                "relax %s",
-                m.name.c_str(), m.freq_hz, 100 * m.margin, Relax(m.name).c_str());
+                "; %s fails already without a filter, at %.4g Hz (relative margin "
+                "%.3g %%), so no peak filter meets it; relax: %s",
+                m.name.c_str(), m.freq_hz, 100 * m.margin, RelaxWithoutFilter(m.name).c_str());
           }
         }
-        const auto closest = constraints->Margins(w.design.rho, w.design.eta, cfg.alpha_min);
-        for (const FamilyMargin& m : closest) {
-          if (m.margin < 0) {
-            why += Format(
-                "; %s fails at %.4g Hz (margin %.3g %% at the closest point rho %.4g, "
-                "eta %.4g): relax %s",
-                m.name.c_str(), m.freq_hz, 100 * m.margin, w.design.rho, w.design.eta,
-                Relax(m.name).c_str());
+        if (why.empty()) {
+          const auto closest = constraints->Margins(w.design.rho, w.design.eta, cfg.alpha_min);
+          for (const FamilyMargin& m : closest) {
+            if (m.margin < 0) {
+              why += Format(
+                  "; %s fails at %.4g Hz (relative margin %.3g %% at the closest point "
+                  "rho %.4g, eta %.4g); relax: %s",
+                  m.name.c_str(), m.freq_hz, 100 * m.margin, w.design.rho, w.design.eta,
+                  Relax(m.name).c_str());
+            }
           }
         }
-        if (cfg.beta * cfg.eta_init > cfg.rho_init) why += "; parameters (7.22) fail";
         w.explanation = Format("%s: no peak filter meets (7.19)-(7.22) at alpha_min = %g",
                                axis_name(l).c_str(), cfg.alpha_min) +
                         why;

@@ -15,6 +15,7 @@
 #include <fstream>
 #include <iostream>
 #include <sstream>
+#include <tuple>
 
 #include "servotune/sdk/json.h"
 
@@ -252,6 +253,50 @@ TEST(PeakFilter, XAxisDesignMeetsTheAcceptance) {
             << "), |S_xx| at f " << before_db << " -> " << after_db << " dB, RMS " << rms0 << " -> "
             << rmsw << ", activity circle " << checked.circle_activity << " gershgorin "
             << checked.gershgorin_activity << ", " << 1e3 * x.time_s() << " ms\n";
+}
+
+// A brute-force search over (rho, eta) (7.22) for the largest alpha that (7.19)-(7.21) allow: the
+// CCP's local search must not be beaten by more than the bisection bracket, i.e. the best alpha on
+// the grid is below alpha_ng.
+TEST(PeakFilter, BruteForceSearchDoesNotBeatTheDesign) {
+  v1::PeakFilterRequest request = Load("peak_filter_request.json");
+  request.set_omit_log(true);
+  v1::PeakFilterResult result;
+  ASSERT_TRUE(peak_filter::DesignPeakFilters(request, &result).ok());
+  ASSERT_TRUE(result.feasible());
+  const v1::PeakFilterAxis& x = result.axes(0);
+  const Stage s = ReadStage(request);
+  const double g = std::pow(10, 4.0 / 20), phi = 20 * kPi / 180;
+  const double sigma = (g * g - 1) / (2 * g * (g * std::cos(phi) - 1));
+  const double r_m =
+      ((g - 1) * (g - 1) + 2 * g * (1 - std::cos(phi))) / (2 * g * (g * std::cos(phi) - 1));
+  Eigen::ArrayXcd L0(s.K);
+  Eigen::ArrayXd d(s.K), lambda = Eigen::ArrayXd::Zero(s.K);
+  const double fc = x.crossover_hz();
+  for (int k = 0; k < s.K; ++k) {
+    L0[k] = s.P[k](0, 0) * s.C[k](0, 0);
+    d[k] = std::abs(s.d[k](0));
+    if (s.f[k] >= fc / 2 && s.f[k] < 2 * fc) lambda[k] = PerronRoot(s.P[k]);
+  }
+  double best = 0, best_rho = 0, best_eta = 0;
+  const int n_rho = 200, n_eta = 120;
+  for (int i = 0; i < n_rho; ++i) {
+    const double rho = 0.005 + (1.0 - 0.005) * i / (n_rho - 1);
+    for (int j = 1; j <= n_eta; ++j) {
+      const double eta = rho / 2 * j / n_eta;  // beta eta <= rho
+      const Eigen::ArrayXcd F =
+          PeakResponse(x.frequency_hz(), rho, eta, request.sample_time_s(), s.f);
+      const Eigen::ArrayXcd L = L0 * F;
+      if (((L + sigma).abs() < r_m).any()) continue;             // (7.20)
+      if ((lambda * L.abs() > (1.0 + L).abs()).any()) continue;  // (7.21)
+      const double alpha = ((1.0 + L).abs() / d).minCoeff();     // (7.19)
+      if (alpha > best) std::tie(best, best_rho, best_eta) = std::tuple(alpha, rho, eta);
+    }
+  }
+  std::cout << "brute force: alpha " << best << " at rho " << best_rho << ", eta " << best_eta
+            << "; design: alpha_ok " << x.alpha() << ", alpha_ng " << x.alpha_infeasible() << "\n";
+  EXPECT_GT(best, 0);
+  EXPECT_LE(best, x.alpha_infeasible());
 }
 
 TEST(PeakFilter, DisturbanceSpectrumGivesTheSameDesignAsTheErrorSpectrum) {
