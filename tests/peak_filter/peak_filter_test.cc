@@ -299,6 +299,47 @@ TEST(PeakFilter, BruteForceSearchDoesNotBeatTheDesign) {
   EXPECT_LE(best, x.alpha_infeasible());
 }
 
+// The x loop alone (a 1 x 1 request): no interaction, so no Gershgorin constraint; the design is
+// then limited by the circle alone and reaches at least the MIMO design's alpha. A given
+// peak_frequency_hz is used as it is.
+TEST(PeakFilter, TheXLoopAloneIsLimitedByTheCircle) {
+  const v1::PeakFilterRequest full = Load("peak_filter_request.json");
+  const Stage s = ReadStage(full);
+  v1::PeakFilterRequest request;
+  request.set_sample_time_s(full.sample_time_s());
+  request.set_omit_log(true);
+  request.add_peak_frequency_hz(6.5);
+  auto siso = [&](v1::FrequencyResponse* r, auto value) {
+    r->set_outputs(1);
+    r->set_inputs(1);
+    for (int k = 0; k < s.K; ++k) {
+      r->add_freq_hz(s.f[k]);
+      const Complex v = value(k);
+      r->add_re(v.real());
+      r->add_im(v.imag());
+    }
+  };
+  siso(request.mutable_plant(), [&](int k) { return s.P[k](0, 0); });
+  siso(request.mutable_controller(), [&](int k) { return s.C[k](0, 0); });
+  // e_x of the x loop alone: S_xx d_x with d of the 6-DOF data.
+  siso(request.mutable_error_spectrum(),
+       [&](int k) { return s.d[k](0) / (1.0 + s.P[k](0, 0) * s.C[k](0, 0)); });
+  v1::PeakFilterResult result;
+  const Status status = peak_filter::DesignPeakFilters(request, &result);
+  ASSERT_TRUE(status.ok()) << status.ToString();
+  ASSERT_TRUE(result.feasible()) << result.explanation();
+  const v1::PeakFilterAxis& x = result.axes(0);
+  EXPECT_EQ(x.frequency_hz(), 6.5);
+  EXPECT_EQ(x.max_interaction_index(), 0.0);
+  const Checked checked = CheckAxis(request, ReadStage(request), x);
+  EXPECT_LE(checked.circle_activity, 0.01);
+  v1::PeakFilterResult mimo;
+  ASSERT_TRUE(peak_filter::DesignPeakFilters(full, &mimo).ok());
+  EXPECT_GE(x.alpha() * 1.01, mimo.axes(0).alpha());
+  std::cout << "x loop alone: alpha " << x.alpha() << " (MIMO " << mimo.axes(0).alpha() << "), rho "
+            << x.rho() << ", eta " << x.eta() << "\n";
+}
+
 TEST(PeakFilter, DisturbanceSpectrumGivesTheSameDesignAsTheErrorSpectrum) {
   v1::PeakFilterRequest request = Load("peak_filter_request.json");
   request.set_omit_log(true);
