@@ -255,7 +255,7 @@ Status ReadRequest(const v1::ResonantFilterRequest& request, LoopData* data, Set
       if (request.frequencies_hz(j) == f) {
         return InvalidArgument(
             Indexed("frequencies_hz", i),
-            Fmt("%g Hz", f) + " is given twice (also at " + Indexed("", j) + ")");
+            Fmt("%g Hz", f) + " is given twice (also at " + Indexed("frequencies_hz", j) + ")");
       }
     }
     s.frequencies_hz.push_back(f);
@@ -360,8 +360,6 @@ class ResonantDesign : public ccp::Convexification {
   int num_rho() const { return 2 * n_filters_ * static_cast<int>(actuators_.size()); }
   int num_variables() const override { return num_rho() + 1; }
   int gamma_index() const { return num_rho(); }
-  bool pzt() const { return settings_.pzt; }
-  bool vcm() const { return settings_.vcm; }
 
   // rho of actuator a (0 = pzt, 1 = vcm) within x, or zeros when it is not designed.
   VectorXd Rho(const VectorXd& x, int actuator) const {
@@ -542,7 +540,6 @@ class ResonantDesign : public ccp::Convexification {
     }
     return seeds;
   }
-  int iterations_started() const { return linearisations_; }
 
  private:
   Family FamilyOf(int g) const { return families_[g / (C_ * K_)]; }
