@@ -259,36 +259,35 @@ Status LoopMarginsProto(const Eigen::ArrayXd& freq_hz, const Eigen::ArrayXcd& lo
 // An n x 1 FRF's column as a K-vector.
 Eigen::ArrayXcd Column(const frf::Frf& x, int o) { return x.entry(o, 0); }
 
-struct AxisWork {
-  int axis = 0;
-  int peak_index = 0;
-  double frequency_hz = 0.0;
-  AxisProblem problem;
-  AxisDesign design;
-  double crossover_hz = 0.0;
-  std::string explanation;  // non-empty: infeasible (or not designable)
+// The request's data, validated, and the closed loop without filters.
+struct StageData {
+  frf::Frf plant;                           // P, n x n
+  std::vector<Eigen::ArrayXcd> controller;  // C_l, the diagonal (7.3)
+  frf::Frf loop;                            // L = P C
+  frf::Frf sensitivity;                     // S = (I + P C)^-1
+  frf::Frf error;                           // e, n x 1
+  frf::Frf disturbance;                     // d = S^-1 e (7.10), n x 1
+  Eigen::ArrayXd interaction;               // lambda(w_k), the Perron root of |P_lm / P_mm| (7.16)
+  std::string spectrum_field;               // the spectrum given: "error_spectrum" or
+                                            // "disturbance_spectrum"
+  int n() const { return plant.outputs; }
+  int points() const { return plant.points(); }
+  const Eigen::ArrayXd& freq_hz() const { return plant.freq_hz; }
+  std::string AxisName(int l) const {
+    return static_cast<int>(plant.output_names.size()) > l && !plant.output_names[l].empty()
+               ? plant.output_names[l]
+               : Format("axis %d", l);
+  }
 };
 
-}  // namespace
-
-double SpectrumRms(const Eigen::ArrayXd& freq_hz, const Eigen::ArrayXcd& spectrum) {
-  const Eigen::Index K = freq_hz.size();
-  if (K < 2) return 0.0;
-  const Eigen::ArrayXd power = spectrum.abs2();
-  const Eigen::ArrayXd df = freq_hz.tail(K - 1) - freq_hz.head(K - 1);
-  return std::sqrt((0.5 * df * (power.head(K - 1) + power.tail(K - 1))).sum());
-}
-
-Status DesignPeakFilters(const v1::PeakFilterRequest& request, v1::PeakFilterResult* result,
-                         const plugin::Context& context) {
-  const auto start = std::chrono::steady_clock::now();
-  *result = v1::PeakFilterResult();
-  // ---- the data ------------------------------------------------------------------------------
+StatusOr<StageData> ReadStageData(const v1::PeakFilterRequest& request) {
+  StageData stage;
   if (!request.has_plant()) return InvalidArgument("plant", "is missing");
   if (!request.has_controller()) return InvalidArgument("controller", "is missing");
   StatusOr<frf::Frf> plant = frf::FromProto(request.plant());
   if (!plant.ok()) return plant.status().WithFieldPrefix("plant");
-  const frf::Frf& P = *plant;
+  stage.plant = std::move(*plant);
+  const frf::Frf& P = stage.plant;
   const int n = P.outputs;
   if (P.inputs != n) {
     return InvalidArgument("plant.inputs", std::to_string(P.outputs) + " outputs x " +
@@ -307,10 +306,6 @@ Status DesignPeakFilters(const v1::PeakFilterRequest& request, v1::PeakFilterRes
                                   controller->outputs, controller->inputs, n, n));
   }
   if (Status s = frf::SameGrid(P, *controller, "plant", "controller"); !s.ok()) return s;
-  const Eigen::ArrayXd& f = P.freq_hz;
-  const int K = P.points();
-  std::vector<Eigen::ArrayXcd> c_diagonal(n);
-  for (int l = 0; l < n; ++l) c_diagonal[l] = controller->entry(l, l);
   if (!request.allow_offdiagonal_controller()) {
     for (int o = 0; o < n; ++o) {
       for (int i = 0; i < n; ++i) {
@@ -325,7 +320,8 @@ Status DesignPeakFilters(const v1::PeakFilterRequest& request, v1::PeakFilterRes
       }
     }
   }
-  StatusOr<frf::Frf> C = frf::Diagonal(f, c_diagonal);
+  for (int l = 0; l < n; ++l) stage.controller.push_back(controller->entry(l, l));
+  StatusOr<frf::Frf> C = frf::Diagonal(P.freq_hz, stage.controller);
   if (!C.ok()) return C.status();
 
   const bool has_error = request.has_error_spectrum();
@@ -334,54 +330,57 @@ Status DesignPeakFilters(const v1::PeakFilterRequest& request, v1::PeakFilterRes
                            has_error ? "and disturbance_spectrum are both given; give one"
                                      : "is missing (give error_spectrum or disturbance_spectrum)");
   }
-  const char* spectrum_field = has_error ? "error_spectrum" : "disturbance_spectrum";
+  stage.spectrum_field = has_error ? "error_spectrum" : "disturbance_spectrum";
   StatusOr<frf::Frf> spectrum =
       frf::FromProto(has_error ? request.error_spectrum() : request.disturbance_spectrum());
-  if (!spectrum.ok()) return spectrum.status().WithFieldPrefix(spectrum_field);
+  if (!spectrum.ok()) return spectrum.status().WithFieldPrefix(stage.spectrum_field);
   if (spectrum->outputs != n || spectrum->inputs != 1) {
-    return InvalidArgument(std::string(spectrum_field) + ".outputs",
+    return InvalidArgument(stage.spectrum_field + ".outputs",
                            Format("the spectrum is %d x %d; it must be %d x 1 (one per axis)",
                                   spectrum->outputs, spectrum->inputs, n));
   }
-  if (Status s = frf::SameGrid(P, *spectrum, "plant", spectrum_field); !s.ok()) return s;
+  if (Status s = frf::SameGrid(P, *spectrum, "plant", stage.spectrum_field); !s.ok()) return s;
 
-  StatusOr<Settings> settings = ReadSettings(request);
-  if (!settings.ok()) return settings.status();
-  const Settings& cfg = *settings;
-  if (Status s = CheckNyquist(cfg.sample_time_s, f); !s.ok()) return s;
-  StatusOr<mimo::MarginCircle> circle =
-      mimo::MarginCircleFrom(cfg.gain_margin_db, cfg.phase_margin_deg);
-  if (!circle.ok()) return circle.status().WithFieldPrefix("gain_margin_db");
-
-  // ---- the closed loop without filters: L = P C, S = (I + L)^-1, d = S^-1 e (7.10) ------------
   StatusOr<frf::Frf> loop = mimo::LoopGain(P, *C);
   if (!loop.ok()) return loop.status();
-  StatusOr<frf::Frf> sensitivity = mimo::Sensitivity(*loop);
+  stage.loop = std::move(*loop);
+  StatusOr<frf::Frf> sensitivity = mimo::Sensitivity(stage.loop);
   if (!sensitivity.ok()) return sensitivity.status().WithFieldPrefix("plant");
-  frf::Frf e, d;
+  stage.sensitivity = std::move(*sensitivity);
   if (has_error) {
-    e = *spectrum;
-    StatusOr<frf::Frf> le = frf::Multiply(*loop, e);
+    stage.error = std::move(*spectrum);
+    StatusOr<frf::Frf> le = frf::Multiply(stage.loop, stage.error);
     if (!le.ok()) return le.status();
-    StatusOr<frf::Frf> sum = frf::Add(e, *le);  // (I + P C) e
-    if (!sum.ok()) return sum.status();
-    d = *sum;
+    StatusOr<frf::Frf> d = frf::Add(stage.error, *le);  // (7.10): d = (I + P C) e
+    if (!d.ok()) return d.status();
+    stage.disturbance = std::move(*d);
   } else {
-    d = *spectrum;
-    StatusOr<frf::Frf> sd = frf::Multiply(*sensitivity, d);
-    if (!sd.ok()) return sd.status();
-    e = *sd;
+    stage.disturbance = std::move(*spectrum);
+    StatusOr<frf::Frf> e = frf::Multiply(stage.sensitivity, stage.disturbance);  // e = S d
+    if (!e.ok()) return e.status();
+    stage.error = std::move(*e);
   }
   StatusOr<Eigen::ArrayXd> interaction = mimo::InteractionIndex(P);  // (7.16)
   if (!interaction.ok()) return interaction.status().WithFieldPrefix("plant");
+  stage.interaction = std::move(*interaction);
+  return stage;
+}
 
-  // ---- the axes -------------------------------------------------------------------------------
+// The axes to design and, per plant axis, the grid index of its filter frequency (-1: none).
+struct AxisSelection {
+  std::vector<int> axes;
+  std::vector<int> peak_index;
+};
+
+StatusOr<AxisSelection> SelectAxes(const v1::PeakFilterRequest& request, const StageData& stage) {
+  const int n = stage.n(), K = stage.points();
+  const Eigen::ArrayXd& f = stage.freq_hz();
   if (request.peak_frequency_hz_size() != 0 && request.peak_frequency_hz_size() != n) {
     return InvalidArgument("peak_frequency_hz",
                            Format("has %d entries; give none or one per axis (%d)",
                                   request.peak_frequency_hz_size(), n));
   }
-  std::vector<int> axes;
+  AxisSelection selection;
   std::set<int> seen;
   for (int i = 0; i < request.axes_size(); ++i) {
     const uint32_t a = request.axes(i);
@@ -392,42 +391,269 @@ Status DesignPeakFilters(const v1::PeakFilterRequest& request, v1::PeakFilterRes
     if (!seen.insert(static_cast<int>(a)).second) {
       return InvalidArgument(Format("axes[%d]", i), Format("%u is given twice", a));
     }
-    axes.push_back(static_cast<int>(a));
+    selection.axes.push_back(static_cast<int>(a));
   }
-  const bool default_axes = axes.empty();
-  std::vector<int> peak_index(n, -1);
+  const bool default_axes = selection.axes.empty();
+  selection.peak_index.assign(n, -1);
   for (int l = 0; l < n; ++l) {
     const double given = request.peak_frequency_hz_size() ? request.peak_frequency_hz(l) : 0.0;
-    const std::string field = Format("peak_frequency_hz[%d]", l);
+    const Eigen::ArrayXd magnitude = Column(stage.error, l).abs();
     if (given != 0.0) {
       if (!std::isfinite(given) || given <= f[0] || given >= f[K - 1]) {
-        return InvalidArgument(field, Number(given) + " Hz is not inside the grid (" +
-                                          Number(f[0]) + ", " + Number(f[K - 1]) + ") Hz");
+        return InvalidArgument(Format("peak_frequency_hz[%d]", l),
+                               Number(given) + " Hz is not inside the grid (" + Number(f[0]) +
+                                   ", " + Number(f[K - 1]) + ") Hz");
       }
-      peak_index[l] = NearestIndex(f, given);
+      selection.peak_index[l] = NearestIndex(f, given);
     } else {
-      peak_index[l] = LargestPeak(Column(e, l).abs());
+      selection.peak_index[l] = LargestPeak(magnitude);
     }
-    if (default_axes && IsClearPeak(f, Column(e, l).abs(), peak_index[l])) axes.push_back(l);
+    if (default_axes && IsClearPeak(f, magnitude, selection.peak_index[l]))
+      selection.axes.push_back(l);
   }
-  if (axes.empty()) {
-    return InvalidArgument(spectrum_field,
+  if (selection.axes.empty()) {
+    return InvalidArgument(stage.spectrum_field,
                            "no axis has a clear peak (6 dB above its surroundings); name the "
                            "axes and peak_frequency_hz");
   }
-  for (int l : axes) {
-    if (peak_index[l] < 0) {
+  for (int l : selection.axes) {
+    if (selection.peak_index[l] < 0) {
       return InvalidArgument(Format("peak_frequency_hz[%d]", l),
                              "is 0 and the error spectrum of this axis has no interior peak");
     }
   }
+  return selection;
+}
 
-  auto axis_name = [&](int l) {
-    return static_cast<int>(P.output_names.size()) > l && !P.output_names[l].empty()
-               ? P.output_names[l]
-               : Format("axis %d", l);
-  };
+struct AxisWork {
+  int axis = 0;
+  int peak_index = 0;
+  double frequency_hz = 0.0;
+  double crossover_hz = 0.0;
+  AxisProblem problem;
+  AxisDesign design;
+  std::string explanation;  // non-empty: infeasible (or not designable)
+};
 
+// Why axis `name` has no design: the loop without a filter (F = 1) already failing a robustness
+// family is the cause; otherwise what fails at the CCP's closest point.
+std::string Explain(const std::string& name, const AxisConstraints& constraints,
+                    const AxisDesign& design, const Settings& cfg) {
+  std::string why;
+  // rho = eta gives F = 1.
+  for (const FamilyMargin& m : constraints.Margins(cfg.rho_init, cfg.rho_init, cfg.alpha_min)) {
+    if (m.name.rfind("performance", 0) != 0 && m.margin < 0) {
+      why += Format(
+          "; %s fails already without a filter, at %.4g Hz (relative margin %.3g %%), so no "
+          "peak filter meets it; relax: %s",
+          m.name.c_str(), m.freq_hz, 100 * m.margin, RelaxWithoutFilter(m.name).c_str());
+    }
+  }
+  if (why.empty()) {
+    for (const FamilyMargin& m : constraints.Margins(design.rho, design.eta, cfg.alpha_min)) {
+      if (m.margin < 0) {
+        why += Format(
+            "; %s fails at %.4g Hz (relative margin %.3g %% at the closest point rho %.4g, eta "
+            "%.4g); relax: %s",
+            m.name.c_str(), m.freq_hz, 100 * m.margin, design.rho, design.eta,
+            Relax(m.name).c_str());
+      }
+    }
+  }
+  return Format("%s: no peak filter meets (7.19)-(7.22) at alpha_min = %g", name.c_str(),
+                cfg.alpha_min) +
+         why;
+}
+
+// Axis l's problem (7.19)-(7.22), its margins without the filter and its checks at the initial
+// filter into `out`, and its design (axis_design.h).
+Status DesignOneAxis(const StageData& stage, const Settings& cfg, const mimo::MarginCircle& circle,
+                     int l, double frequency_hz, const AxisOptions& axis_options, AxisWork* w,
+                     v1::PeakFilterAxis* out) {
+  const Eigen::ArrayXd& f = stage.freq_hz();
+  const int K = stage.points();
+  w->axis = l;
+  w->frequency_hz = frequency_hz;
+  AxisProblem& p = w->problem;
+  p.freq_hz = f;
+  p.loop = stage.plant.entry(l, l) * stage.controller[l];  // L0 = P_ll C_l
+  p.disturbance_abs = Column(stage.disturbance, l).abs();
+  p.circle = circle;
+  p.beta = cfg.beta;
+  StatusOr<lti::PeakFilter::Bases> bases =
+      lti::PeakFilter::AffineBases(frequency_hz, f, cfg.sample_time_s);
+  if (!bases.ok()) {
+    return InvalidArgument(bases.status().field() == "sample_time_s"
+                               ? std::string("sample_time_s")
+                               : Format("peak_frequency_hz[%d]", l),
+                           bases.status().message());
+  }
+  p.bases = *bases;
+  StatusOr<mimo::LoopMargins> margins = mimo::SisoMargins(f, p.loop);
+  if (!margins.ok()) return margins.status();
+  // f_c: the first gain crossover of L0 without the filter (M §7.4.2); lambda only in the band.
+  w->crossover_hz = margins->gain_crossings.empty() ? 0.0 : margins->gain_crossings[0].freq_hz;
+  p.interaction = Eigen::ArrayXd::Zero(K);
+  if (w->crossover_hz > 0) {
+    for (int k = 0; k < K; ++k) {
+      if (f[k] >= cfg.band_lower * w->crossover_hz && f[k] < cfg.band_upper * w->crossover_hz)
+        p.interaction[k] = stage.interaction[k];
+    }
+  }
+  out->set_axis(static_cast<uint32_t>(l));
+  out->set_name(stage.AxisName(l));
+  out->set_frequency_hz(frequency_hz);
+  out->set_crossover_hz(w->crossover_hz);
+  out->set_gershgorin_band_lower_hz(cfg.band_lower * w->crossover_hz);
+  out->set_gershgorin_band_upper_hz(cfg.band_upper * w->crossover_hz);
+  out->set_max_interaction_index(p.interaction.maxCoeff());
+  if (Status s = LoopMarginsProto(f, p.loop, p.interaction, circle, out->mutable_before());
+      !s.ok()) {
+    return s;
+  }
+
+  StatusOr<AxisConstraints> constraints = AxisConstraints::Build(p);
+  if (!constraints.ok()) return constraints.status();
+  // The initial filter at alpha_min; its largest alpha when it is robustly stable (else 0).
+  const auto initial = constraints->Margins(cfg.rho_init, cfg.eta_init, cfg.alpha_min);
+  for (const FamilyMargin& m : initial) ToProto(m, out->add_initial_checks());
+  bool initial_robust = true;
+  for (const FamilyMargin& m : initial)
+    initial_robust = initial_robust && (m.name.rfind("performance", 0) == 0 || m.margin >= 0);
+  out->set_alpha_initial_filter(
+      initial_robust ? constraints->MaxPerformanceAlpha(cfg.rho_init, cfg.eta_init) : 0.0);
+
+  if (w->crossover_hz <= 0) {
+    w->explanation = Format(
+        "%s: |P_ll C_l| never crosses 1 on the grid, so the Gershgorin band [%g, %g) x f_c is "
+        "undefined",
+        stage.AxisName(l).c_str(), cfg.band_lower, cfg.band_upper);
+    return Status::Ok();
+  }
+  StatusOr<AxisDesign> design = DesignAxis(p, axis_options);
+  if (!design.ok()) return design.status();
+  w->design = std::move(*design);
+  if (!w->design.feasible)
+    w->explanation = Explain(stage.AxisName(l), *constraints, w->design, cfg);
+  return Status::Ok();
+}
+
+// The design of one axis into its proto, with everything judged with every filter in place:
+// its margins with F, |S_ll| at the peak and the RMS from the MIMO closed loops.
+Status AxisToProto(const v1::PeakFilterRequest& request, const StageData& stage,
+                   const Settings& cfg, const mimo::MarginCircle& circle, const AxisWork& w,
+                   const Eigen::ArrayXcd& filter, const frf::Frf& sensitivity_w,
+                   v1::PeakFilterAxis* out) {
+  const AxisDesign& ad = w.design;
+  const int l = w.axis;
+  const bool feasible = w.explanation.empty() && ad.feasible;
+  out->set_feasible(feasible);
+  out->set_rho(ad.rho);
+  out->set_eta(ad.eta);
+  out->set_alpha(ad.alpha);
+  out->set_alpha_infeasible(ad.alpha_infeasible);
+  out->set_peak_gain_db(ad.eta > 0 ? Db(ad.rho / ad.eta) : kInf);
+  out->set_time_s(ad.time_s);
+  out->set_sensitivity_at_peak_db_before(Db(std::abs(stage.sensitivity.entry(l, l)[w.peak_index])));
+  out->set_sensitivity_at_peak_db_after(Db(std::abs(sensitivity_w.entry(l, l)[w.peak_index])));
+  out->set_explanation(w.explanation);
+  v1::SolverSummary* solver = out->mutable_solver();
+  solver->set_solver(conic::BackendName(cfg.backend));
+  solver->set_termination(feasible ? "converged" : "infeasible");
+  solver->set_message(ad.bisection_report.substr(0, ad.bisection_report.find('\n')));
+  solver->set_iterations(ad.solver_iterations);
+  solver->set_objective(ad.slack);
+  solver->set_solve_time_s(ad.solver_time_s);
+  if (!request.omit_log()) solver->set_full_report(ad.bisection_report);
+  for (const BisectionRecord& r : ad.bisection) {
+    v1::BisectionLog* b = out->add_bisection();
+    b->set_step(r.step.step);
+    b->set_alpha(r.step.alpha);
+    b->set_feasible(r.step.feasible);
+    b->set_alpha_ok(r.step.alpha_ok);
+    b->set_alpha_ng(r.step.alpha_ng);
+    b->set_slack(r.slack);
+    b->set_rho(r.rho);
+    b->set_eta(r.eta);
+    b->set_ccp_iterations(r.ccp_iterations);
+    b->set_solver_iterations(r.solver_iterations);
+    b->set_time_s(r.step.time_s);
+    if (!request.omit_log()) b->set_ccp_report(r.ccp_report);
+  }
+  if (!feasible) {
+    *out->mutable_after() = out->before();
+    return Status::Ok();
+  }
+  StatusOr<AxisConstraints> constraints = AxisConstraints::Build(w.problem);
+  if (!constraints.ok()) return constraints.status();
+  for (const FamilyMargin& m : constraints->Margins(ad.rho, ad.eta, ad.alpha))
+    ToProto(m, out->add_final_checks());
+  if (Status s = LoopMarginsProto(stage.freq_hz(), w.problem.loop * filter, w.problem.interaction,
+                                  circle, out->mutable_after());
+      !s.ok()) {
+    return s;
+  }
+  StatusOr<v1::Filter> proto = lti::ToFilterProto(lti::PeakFilter{w.frequency_hz, ad.rho, ad.eta},
+                                                  stage.freq_hz(), cfg.sample_time_s);
+  if (!proto.ok()) return proto.status();
+  *out->mutable_filter() = std::move(*proto);
+  out->mutable_filter()->mutable_frf()->set_name(out->name() + " peak filter");
+  return Status::Ok();
+}
+
+// The report's lines of one axis.
+std::string AxisReport(const v1::PeakFilterAxis& a) {
+  std::string r = Format("  %-8s f %.4g Hz: ", a.name().c_str(), a.frequency_hz());
+  if (!a.feasible()) return r + "INFEASIBLE: " + a.explanation() + "\n";
+  r += Format(
+      "rho %.5g, eta %.5g (peak %+.1f dB), alpha %.5g (initial filter %.5g), |S_ll| at f %.1f "
+      "-> %.1f dB, RMS %.4g -> %.4g (%+.1f %%), %.1f ms\n",
+      a.rho(), a.eta(), a.peak_gain_db(), a.alpha(), a.alpha_initial_filter(),
+      a.sensitivity_at_peak_db_before(), a.sensitivity_at_peak_db_after(), a.rms_error_before(),
+      a.rms_error_after(), 100 * (a.rms_error_after() / a.rms_error_before() - 1),
+      1e3 * a.time_s());
+  r += Format(
+      "           margins before -> after: GM %.2f -> %.2f dB, PM %.1f -> %.1f deg, modulus "
+      "%.3f -> %.3f, circle %.4f -> %.4f, Gershgorin %.4f -> %.4f\n",
+      a.before().siso().gain_margin_db(), a.after().siso().gain_margin_db(),
+      a.before().siso().phase_margin_deg(), a.after().siso().phase_margin_deg(),
+      a.before().siso().modulus_margin(), a.after().siso().modulus_margin(),
+      a.before().siso().circle_distance(), a.after().siso().circle_distance(),
+      a.before().gershgorin_clearance(), a.after().gershgorin_clearance());
+  return r;
+}
+
+}  // namespace
+
+double SpectrumRms(const Eigen::ArrayXd& freq_hz, const Eigen::ArrayXcd& spectrum) {
+  const Eigen::Index K = freq_hz.size();
+  if (K < 2) return 0.0;
+  const Eigen::ArrayXd power = spectrum.abs2();
+  const Eigen::ArrayXd df = freq_hz.tail(K - 1) - freq_hz.head(K - 1);
+  return std::sqrt((0.5 * df * (power.head(K - 1) + power.tail(K - 1))).sum());
+}
+
+Status DesignPeakFilters(const v1::PeakFilterRequest& request, v1::PeakFilterResult* result,
+                         const plugin::Context& context) {
+  const auto start = std::chrono::steady_clock::now();
+  *result = v1::PeakFilterResult();
+  StatusOr<StageData> read = ReadStageData(request);
+  if (!read.ok()) return read.status();
+  const StageData& stage = *read;
+  const Eigen::ArrayXd& f = stage.freq_hz();
+  const int n = stage.n(), K = stage.points();
+  StatusOr<Settings> settings = ReadSettings(request);
+  if (!settings.ok()) return settings.status();
+  const Settings& cfg = *settings;
+  if (Status s = CheckNyquist(cfg.sample_time_s, f); !s.ok()) return s;
+  StatusOr<mimo::MarginCircle> circle =
+      mimo::MarginCircleFrom(cfg.gain_margin_db, cfg.phase_margin_deg);
+  if (!circle.ok()) return circle.status().WithFieldPrefix("gain_margin_db");
+  StatusOr<AxisSelection> selection = SelectAxes(request, stage);
+  if (!selection.ok()) return selection.status();
+  const std::vector<int>& axes = selection->axes;
+
+  // ---- each axis on its own (M §7.3) -----------------------------------------------------------
   AxisOptions axis_options;
   axis_options.alpha_min = cfg.alpha_min;
   axis_options.alpha_max = cfg.alpha_max;
@@ -436,118 +662,29 @@ Status DesignPeakFilters(const v1::PeakFilterRequest& request, v1::PeakFilterRes
   axis_options.eta_init = cfg.eta_init;
   axis_options.backend = cfg.backend;
   axis_options.keep_ccp_reports = !request.omit_log();
-
-  std::vector<AxisWork> work;
+  std::vector<AxisWork> work(axes.size());
   for (size_t ai = 0; ai < axes.size(); ++ai) {
     if (context.cancelled()) return plugin::Context::Cancelled();
     const int l = axes[ai];
-    AxisWork w;
-    w.axis = l;
-    w.peak_index = peak_index[l];
-    w.frequency_hz = request.peak_frequency_hz_size() && request.peak_frequency_hz(l) != 0.0
-                         ? request.peak_frequency_hz(l)
-                         : f[peak_index[l]];
-    AxisProblem& p = w.problem;
-    p.freq_hz = f;
-    p.loop = P.entry(l, l) * c_diagonal[l];  // L0 = P_ll C_l
-    p.disturbance_abs = Column(d, l).abs();
-    p.circle = *circle;
-    p.beta = cfg.beta;
-    StatusOr<lti::PeakFilter::Bases> bases =
-        lti::PeakFilter::AffineBases(w.frequency_hz, f, cfg.sample_time_s);
-    if (!bases.ok()) {
-      return InvalidArgument(bases.status().field() == "sample_time_s"
-                                 ? std::string("sample_time_s")
-                                 : Format("peak_frequency_hz[%d]", l),
-                             bases.status().message());
-    }
-    p.bases = *bases;
-    StatusOr<mimo::LoopMargins> margins = mimo::SisoMargins(f, p.loop);
-    if (!margins.ok()) return margins.status();
-    // f_c: the first gain crossover of L0 without the filter (M §7.4.2).
-    w.crossover_hz = margins->gain_crossings.empty() ? 0.0 : margins->gain_crossings[0].freq_hz;
-    p.interaction = Eigen::ArrayXd::Zero(K);
-    if (w.crossover_hz > 0) {
-      for (int k = 0; k < K; ++k) {
-        if (f[k] >= cfg.band_lower * w.crossover_hz && f[k] < cfg.band_upper * w.crossover_hz)
-          p.interaction[k] = (*interaction)[k];
-      }
-    }
-    v1::PeakFilterAxis* out = result->add_axes();
-    out->set_axis(static_cast<uint32_t>(l));
-    out->set_name(axis_name(l));
-    out->set_frequency_hz(w.frequency_hz);
-    out->set_crossover_hz(w.crossover_hz);
-    out->set_gershgorin_band_lower_hz(cfg.band_lower * w.crossover_hz);
-    out->set_gershgorin_band_upper_hz(cfg.band_upper * w.crossover_hz);
-    out->set_max_interaction_index(p.interaction.maxCoeff());
-    if (Status s = LoopMarginsProto(f, p.loop, p.interaction, *circle, out->mutable_before());
+    const std::string name = stage.AxisName(l);
+    // Progress per bisection trial (about 11 per axis with the defaults).
+    axis_options.keep_going = [&](int trial, double alpha) {
+      const double done = static_cast<double>(ai) + std::min(0.95, trial / 12.0);
+      context.Report(done / static_cast<double>(axes.size()), trial, alpha,
+                     name + Format(": bisection trial %d, alpha %.4g", trial + 1, alpha));
+      return !context.cancelled();
+    };
+    work[ai].peak_index = selection->peak_index[l];
+    const double given = request.peak_frequency_hz_size() ? request.peak_frequency_hz(l) : 0.0;
+    if (Status s =
+            DesignOneAxis(stage, cfg, *circle, l, given != 0.0 ? given : f[work[ai].peak_index],
+                          axis_options, &work[ai], result->add_axes());
         !s.ok()) {
       return s;
     }
-
-    StatusOr<AxisConstraints> constraints = AxisConstraints::Build(p);
-    if (!constraints.ok()) return constraints.status();
-    // The initial filter at alpha_min, and the loop without a filter (rho = eta gives F = 1).
-    const auto initial = constraints->Margins(cfg.rho_init, cfg.eta_init, cfg.alpha_min);
-    for (const FamilyMargin& m : initial) ToProto(m, out->add_initial_checks());
-    out->set_alpha_initial_filter(constraints->MaxPerformanceAlpha(cfg.rho_init, cfg.eta_init));
-    for (const FamilyMargin& m : initial) {
-      if (m.name.rfind("performance", 0) != 0 && m.margin < 0) {
-        out->set_alpha_initial_filter(0.0);  // the initial filter is not robustly stable
-      }
-    }
-    const auto unfiltered = constraints->Margins(cfg.rho_init, cfg.rho_init, cfg.alpha_min);
-
-    if (w.crossover_hz <= 0) {
-      w.explanation = Format(
-          "%s: |P_ll C_l| never crosses 1 on the grid, so the Gershgorin band "
-          "[%g, %g) x f_c is undefined",
-          axis_name(l).c_str(), cfg.band_lower, cfg.band_upper);
-    } else {
-      // Progress per bisection trial (about 11 per axis with the defaults).
-      axis_options.keep_going = [&](int trial, double alpha) {
-        const double done = static_cast<double>(ai) + std::min(0.95, trial / 12.0);
-        context.Report(done / static_cast<double>(axes.size()), trial, alpha,
-                       axis_name(l) + Format(": bisection trial %d, alpha %.4g", trial + 1, alpha));
-        return !context.cancelled();
-      };
-      StatusOr<AxisDesign> design = DesignAxis(p, axis_options);
-      if (!design.ok()) return design.status();
-      w.design = *design;
-      if (!w.design.feasible) {
-        // The loop without a filter (F = 1) already failing a robustness family is the cause;
-        // otherwise say what fails at the CCP's closest point.
-        std::string why;
-        for (const FamilyMargin& m : unfiltered) {
-          if (m.name.rfind("performance", 0) != 0 && m.margin < 0) {
-            why += Format(
-                "; %s fails already without a filter, at %.4g Hz (relative margin "
-                "%.3g %%), so no peak filter meets it; relax: %s",
-                m.name.c_str(), m.freq_hz, 100 * m.margin, RelaxWithoutFilter(m.name).c_str());
-          }
-        }
-        if (why.empty()) {
-          const auto closest = constraints->Margins(w.design.rho, w.design.eta, cfg.alpha_min);
-          for (const FamilyMargin& m : closest) {
-            if (m.margin < 0) {
-              why += Format(
-                  "; %s fails at %.4g Hz (relative margin %.3g %% at the closest point "
-                  "rho %.4g, eta %.4g); relax: %s",
-                  m.name.c_str(), m.freq_hz, 100 * m.margin, w.design.rho, w.design.eta,
-                  Relax(m.name).c_str());
-            }
-          }
-        }
-        w.explanation = Format("%s: no peak filter meets (7.19)-(7.22) at alpha_min = %g",
-                               axis_name(l).c_str(), cfg.alpha_min) +
-                        why;
-      }
-    }
     context.Report(static_cast<double>(ai + 1) / static_cast<double>(axes.size()),
-                   static_cast<int64_t>(ai + 1), w.design.alpha,
-                   axis_name(l) + (w.design.feasible ? ": designed" : ": infeasible"));
-    work.push_back(std::move(w));
+                   static_cast<int64_t>(ai + 1), work[ai].design.alpha,
+                   name + (work[ai].design.feasible ? ": designed" : ": infeasible"));
   }
 
   // ---- every filter together: S_w = (I + P C F)^-1, e_w = S_w S^-1 e (7.29) --------------------
@@ -558,16 +695,16 @@ Status DesignPeakFilters(const v1::PeakFilterRequest& request, v1::PeakFilterRes
         w.problem.bases.numerator.At(w.design.rho) / w.problem.bases.denominator.At(w.design.eta);
   }
   std::vector<Eigen::ArrayXcd> cf(n);
-  for (int l = 0; l < n; ++l) cf[l] = c_diagonal[l] * filter[l];
+  for (int l = 0; l < n; ++l) cf[l] = stage.controller[l] * filter[l];
   StatusOr<frf::Frf> CF = frf::Diagonal(f, cf);
   if (!CF.ok()) return CF.status();
-  StatusOr<frf::Frf> loop_w = mimo::LoopGain(P, *CF);
+  StatusOr<frf::Frf> loop_w = mimo::LoopGain(stage.plant, *CF);
   if (!loop_w.ok()) return loop_w.status();
   StatusOr<frf::Frf> sensitivity_w = mimo::Sensitivity(*loop_w);
   if (!sensitivity_w.ok()) return sensitivity_w.status();
-  StatusOr<frf::Frf> e_w = frf::Multiply(*sensitivity_w, d);
+  StatusOr<frf::Frf> e_w = frf::Multiply(*sensitivity_w, stage.disturbance);
   if (!e_w.ok()) return e_w.status();
-  StatusOr<mimo::GridMinimum> loci_before = mimo::MinimumLociDistance(*loop);
+  StatusOr<mimo::GridMinimum> loci_before = mimo::MinimumLociDistance(stage.loop);
   StatusOr<mimo::GridMinimum> loci_after = mimo::MinimumLociDistance(*loop_w);
   if (!loci_before.ok()) return loci_before.status();
   if (!loci_after.ok()) return loci_after.status();
@@ -575,9 +712,9 @@ Status DesignPeakFilters(const v1::PeakFilterRequest& request, v1::PeakFilterRes
   frf::Frf predicted = *e_w;
   predicted.name = "predicted error spectrum e_w = S_w S^-1 e (7.29)";
   frf::ToProto(predicted, result->mutable_predicted_error_spectrum());
-  for (int k = 0; k < K; ++k) result->add_interaction_index((*interaction)[k]);
+  for (int k = 0; k < K; ++k) result->add_interaction_index(stage.interaction[k]);
   for (int l = 0; l < n; ++l) {
-    result->add_rms_error_before(SpectrumRms(f, Column(e, l)));
+    result->add_rms_error_before(SpectrumRms(f, Column(stage.error, l)));
     result->add_rms_error_after(SpectrumRms(f, Column(*e_w, l)));
   }
   result->set_circle_sigma(circle->sigma);
@@ -588,105 +725,34 @@ Status DesignPeakFilters(const v1::PeakFilterRequest& request, v1::PeakFilterRes
 
   bool all_feasible = true;
   std::string explanation;
-  std::string report = "peak_filter (M ch. 7): " + std::to_string(work.size()) + " axis design" +
-                       (work.size() == 1 ? "" : "s") +
-                       Format(", %d grid points %.4g-%.4g Hz", K, f[0], f[K - 1]) +
-                       Format(
-                           ", circle g_m %.3g dB / Phi_m %.3g deg (sigma %.4f, r_m %.4f), "
-                           "beta %g, solver %s\n",
-                           cfg.gain_margin_db, cfg.phase_margin_deg, circle->sigma, circle->radius,
-                           cfg.beta, conic::BackendName(cfg.backend));
+  std::string report = Format(
+      "peak_filter (M ch. 7): %d axis design%s, %d grid points %.4g-%.4g Hz, circle g_m %.3g dB "
+      "/ Phi_m %.3g deg (sigma %.4f, r_m %.4f), beta %g, solver %s\n",
+      static_cast<int>(work.size()), work.size() == 1 ? "" : "s", K, f[0], f[K - 1],
+      cfg.gain_margin_db, cfg.phase_margin_deg, circle->sigma, circle->radius, cfg.beta,
+      conic::BackendName(cfg.backend));
   for (size_t i = 0; i < work.size(); ++i) {
-    const AxisWork& w = work[i];
     v1::PeakFilterAxis* out = result->mutable_axes(static_cast<int>(i));
-    const int l = w.axis;
-    const AxisDesign& ad = w.design;
-    const bool feasible = w.explanation.empty() && ad.feasible;
-    all_feasible = all_feasible && feasible;
-    out->set_feasible(feasible);
-    out->set_rho(ad.rho);
-    out->set_eta(ad.eta);
-    out->set_alpha(ad.alpha);
-    out->set_alpha_infeasible(ad.alpha_infeasible);
-    out->set_peak_gain_db(ad.eta > 0 ? Db(ad.rho / ad.eta) : kInf);
-    out->set_time_s(ad.time_s);
-    out->set_rms_error_before(result->rms_error_before(l));
-    out->set_rms_error_after(result->rms_error_after(l));
-    out->set_sensitivity_at_peak_db_before(Db(std::abs(sensitivity->entry(l, l)[w.peak_index])));
-    out->set_sensitivity_at_peak_db_after(Db(std::abs(sensitivity_w->entry(l, l)[w.peak_index])));
-    if (!w.explanation.empty()) {
-      out->set_explanation(w.explanation);
-      explanation += (explanation.empty() ? "" : "\n") + w.explanation;
+    const AxisWork& w = work[i];
+    if (Status s =
+            AxisToProto(request, stage, cfg, *circle, w, filter[w.axis], *sensitivity_w, out);
+        !s.ok()) {
+      return s;
     }
-    v1::SolverSummary* solver = out->mutable_solver();
-    solver->set_solver(conic::BackendName(cfg.backend));
-    solver->set_termination(feasible ? "converged" : "infeasible");
-    solver->set_message(ad.bisection_report.substr(0, ad.bisection_report.find('\n')));
-    solver->set_iterations(ad.solver_iterations);
-    solver->set_objective(ad.slack);
-    solver->set_solve_time_s(ad.solver_time_s);
-    if (!request.omit_log()) solver->set_full_report(ad.bisection_report);
-    for (const BisectionRecord& r : ad.bisection) {
-      v1::BisectionLog* b = out->add_bisection();
-      b->set_step(r.step.step);
-      b->set_alpha(r.step.alpha);
-      b->set_feasible(r.step.feasible);
-      b->set_alpha_ok(r.step.alpha_ok);
-      b->set_alpha_ng(r.step.alpha_ng);
-      b->set_slack(r.slack);
-      b->set_rho(r.rho);
-      b->set_eta(r.eta);
-      b->set_ccp_iterations(r.ccp_iterations);
-      b->set_solver_iterations(r.solver_iterations);
-      b->set_time_s(r.step.time_s);
-      if (!request.omit_log()) b->set_ccp_report(r.ccp_report);
-    }
-    if (feasible) {
-      StatusOr<AxisConstraints> constraints = AxisConstraints::Build(w.problem);
-      if (!constraints.ok()) return constraints.status();
-      for (const FamilyMargin& m : constraints->Margins(ad.rho, ad.eta, ad.alpha))
-        ToProto(m, out->add_final_checks());
-      if (Status s = LoopMarginsProto(f, w.problem.loop * filter[l], w.problem.interaction, *circle,
-                                      out->mutable_after());
-          !s.ok()) {
-        return s;
-      }
-      StatusOr<v1::Filter> proto =
-          lti::ToFilterProto(lti::PeakFilter{w.frequency_hz, ad.rho, ad.eta}, f, cfg.sample_time_s);
-      if (!proto.ok()) return proto.status();
-      *out->mutable_filter() = std::move(*proto);
-      out->mutable_filter()->mutable_frf()->set_name(out->name() + " peak filter");
-    } else {
-      *out->mutable_after() = out->before();
-    }
-    report += Format("  %-8s f %.4g Hz: ", out->name().c_str(), w.frequency_hz);
-    if (feasible) {
-      report += Format(
-          "rho %.5g, eta %.5g (peak %+.1f dB), alpha %.5g (initial filter %.5g), "
-          "|S_ll| at f %.1f -> %.1f dB, RMS %.4g -> %.4g (%+.1f %%), %.1f ms\n",
-          ad.rho, ad.eta, out->peak_gain_db(), ad.alpha, out->alpha_initial_filter(),
-          out->sensitivity_at_peak_db_before(), out->sensitivity_at_peak_db_after(),
-          out->rms_error_before(), out->rms_error_after(),
-          100 * (out->rms_error_after() / out->rms_error_before() - 1), 1e3 * ad.time_s);
-      report += Format(
-          "           margins before -> after: GM %.2f -> %.2f dB, PM %.1f -> %.1f "
-          "deg, modulus %.3f -> %.3f, circle %.4f -> %.4f, Gershgorin %.4f -> %.4f\n",
-          out->before().siso().gain_margin_db(), out->after().siso().gain_margin_db(),
-          out->before().siso().phase_margin_deg(), out->after().siso().phase_margin_deg(),
-          out->before().siso().modulus_margin(), out->after().siso().modulus_margin(),
-          out->before().siso().circle_distance(), out->after().siso().circle_distance(),
-          out->before().gershgorin_clearance(), out->after().gershgorin_clearance());
-    } else {
-      report += "INFEASIBLE: " + w.explanation + "\n";
-    }
+    out->set_rms_error_before(result->rms_error_before(w.axis));
+    out->set_rms_error_after(result->rms_error_after(w.axis));
+    all_feasible = all_feasible && out->feasible();
+    if (!w.explanation.empty()) explanation += (explanation.empty() ? "" : "\n") + w.explanation;
+    report += AxisReport(*out);
   }
   report += Format(
-      "  MIMO characteristic loci, min |1 + lambda_i(P C F)|: %.4f without, %.4f "
-      "with the filters (at %.4g Hz)\n",
+      "  MIMO characteristic loci, min |1 + lambda_i(P C F)|: %.4f without, %.4f with the "
+      "filters (at %.4g Hz)\n",
       loci_before->value, loci_after->value, loci_after->freq_hz);
-  for (const AxisWork& w : work) {
-    if (!w.design.bisection_report.empty() && !request.omit_log()) {
-      report += "  bisection, " + axis_name(w.axis) + ":\n" + w.design.bisection_report;
+  if (!request.omit_log()) {
+    for (const AxisWork& w : work) {
+      if (!w.design.bisection_report.empty())
+        report += "  bisection, " + stage.AxisName(w.axis) + ":\n" + w.design.bisection_report;
     }
   }
   result->set_feasible(all_feasible);
