@@ -438,6 +438,21 @@ TEST(PeakFilter, MarginsTheLoopAlreadyViolatesGiveExitCode3AndTheExplanation) {
   EXPECT_TRUE(circle_fails);
 }
 
+TEST(PeakFilter, AnAllowedOffDiagonalControllerIsReducedToItsDiagonal) {
+  v1::PeakFilterRequest request = Load("peak_filter_request.json");
+  request.set_omit_log(true);
+  v1::PeakFilterResult diagonal;
+  ASSERT_TRUE(peak_filter::DesignPeakFilters(request, &diagonal).ok());
+  for (int k = 0; k < request.controller().freq_hz_size(); ++k)
+    request.mutable_controller()->set_re(k * 36 + 1, 1e3);  // C_xy
+  request.set_allow_offdiagonal_controller(true);
+  v1::PeakFilterResult result;
+  ASSERT_TRUE(peak_filter::DesignPeakFilters(request, &result).ok());
+  EXPECT_EQ(result.axes(0).rho(), diagonal.axes(0).rho());
+  EXPECT_EQ(result.axes(0).alpha(), diagonal.axes(0).alpha());
+  EXPECT_EQ(result.rms_error_after(0), diagonal.rms_error_after(0));
+}
+
 struct BadInput {
   const char* what;
   void (*mutate)(v1::PeakFilterRequest*);
