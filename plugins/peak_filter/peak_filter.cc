@@ -620,6 +620,17 @@ std::string AxisReport(const v1::PeakFilterAxis& a) {
       a.before().siso().modulus_margin(), a.after().siso().modulus_margin(),
       a.before().siso().circle_distance(), a.after().siso().circle_distance(),
       a.before().gershgorin_clearance(), a.after().gershgorin_clearance());
+  std::string failing;
+  for (const v1::ConstraintCheck& c : a.initial_checks()) {
+    if (c.worst_margin() < 0) {
+      failing += Format("%s%s at %.4g Hz (%.3g %%)", failing.empty() ? "" : ", ",
+                        c.constraint().c_str(), c.frequency_hz(), 100 * c.worst_margin());
+    }
+  }
+  if (!failing.empty()) {
+    r += "           the initial filter was infeasible (" + failing +
+         "); the CCP's phase one started from it\n";
+  }
   return r;
 }
 

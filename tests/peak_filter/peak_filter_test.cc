@@ -151,7 +151,9 @@ Checked CheckAxis(const v1::PeakFilterRequest& request, const Stage& s,
   for (int k = 0; k < s.K; ++k) L0[k] = s.P[k](l, l) * s.C[k](l, l);
   const double fc = Crossover(s.f, L0);
   EXPECT_NEAR(axis.crossover_hz(), fc, 1e-9 * fc);
-  const Eigen::ArrayXcd F0 = PeakResponse(axis.frequency_hz(), 1e-2, 1e-3, T, s.f);
+  const double rho0 = request.rho_init() != 0 ? request.rho_init() : 1e-2;  // the defaults
+  const double eta0 = request.eta_init() != 0 ? request.eta_init() : 1e-3;
+  const Eigen::ArrayXcd F0 = PeakResponse(axis.frequency_hz(), rho0, eta0, T, s.f);
   out.alpha_initial_fixed = std::numeric_limits<double>::infinity();
   bool initial_robust = true;
   for (int k = 0; k < s.K; ++k) {
@@ -436,6 +438,36 @@ TEST(PeakFilter, MarginsTheLoopAlreadyViolatesGiveExitCode3AndTheExplanation) {
     if (c.constraint() == "circle (7.20)" && c.worst_margin() < 0 && !c.relax().empty())
       circle_fails = true;
   EXPECT_TRUE(circle_fails);
+}
+
+// An initial filter that violates the circle and the Gershgorin bands (a 39 dB peak): the checks
+// say so and where, and the CCP's phase one still reaches the design.
+TEST(PeakFilter, AnInfeasibleInitialFilterIsReportedAndRecoveredFrom) {
+  v1::PeakFilterRequest request = Load("peak_filter_request.json");
+  request.set_omit_log(true);
+  v1::PeakFilterResult reference;
+  ASSERT_TRUE(peak_filter::DesignPeakFilters(request, &reference).ok());
+  request.set_rho_init(0.9);
+  request.set_eta_init(0.01);
+  v1::PeakFilterResult result;
+  ASSERT_TRUE(peak_filter::DesignPeakFilters(request, &result).ok());
+  ASSERT_TRUE(result.feasible()) << result.explanation();
+  const v1::PeakFilterAxis& x = result.axes(0);
+  int failing = 0;
+  for (const auto& c : x.initial_checks()) {
+    if (c.worst_margin() < 0) {
+      ++failing;
+      EXPECT_FALSE(c.relax().empty()) << c.constraint();
+      EXPECT_GT(c.frequency_hz(), 10.0);  // near the crossover, not at the peak
+    }
+  }
+  EXPECT_EQ(failing, 2);  // circle and Gershgorin
+  EXPECT_EQ(x.alpha_initial_filter(), 0.0);
+  EXPECT_LE(std::max(x.alpha(), reference.axes(0).alpha()) /
+                std::min(x.alpha(), reference.axes(0).alpha()),
+            1.01);
+  EXPECT_NE(result.report().find("the initial filter was infeasible"), std::string::npos);
+  CheckAxis(request, ReadStage(request), x);
 }
 
 TEST(PeakFilter, AnAllowedOffDiagonalControllerIsReducedToItsDiagonal) {
