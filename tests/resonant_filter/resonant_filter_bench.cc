@@ -50,7 +50,9 @@ void RunDesign(benchmark::State& state, v1::ResonantBackend backend, bool full_g
   state.counters["mean_active_points"] =
       full_grid ? 4.0 * result.grid_points() : points / std::max(1, result.ccp_log_size());
   state.counters["final_active_points"] =
-      result.ccp_log_size() ? result.ccp_log(result.ccp_log_size() - 1).working_set_size() : 0;
+      full_grid               ? 4.0 * result.grid_points()
+      : result.ccp_log_size() ? result.ccp_log(result.ccp_log_size() - 1).working_set_size()
+                              : 0;
   state.counters["worst_e_before_nm"] = result.worst_error_before_m() * 1e9;
   state.counters["worst_e_after_nm"] = result.worst_error_after_m() * 1e9;
   state.SetLabel(result.ccp_termination());
