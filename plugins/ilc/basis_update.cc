@@ -118,30 +118,41 @@ StatusOr<BasisUpdate> UpdateParameters(const std::vector<ParameterIndex>& parame
                                         std::to_string(error_j.cols()) + " is not " +
                                         std::to_string(axes) + " x " + std::to_string(samples));
   }
-  // Column p of Psi (on input parameters[p].input) and of SG Psi (on output parameters[p].input:
-  // the update model is diagonal).
-  Eigen::MatrixXd psi(samples, count), sg_psi(samples, count);
-  for (Eigen::Index p = 0; p < count; ++p) {
-    const ParameterIndex& at = parameters[p];
-    psi.col(p) = basis.psi[at.output].col(at.basis);
-    model[at.input].Apply(psi.col(p).data(), sg_psi.col(p).data(), samples);
-  }
+  // Column p of Psi is psi_{output, basis} on input parameters[p].input, and SG Psi's column is
+  // SG_input psi_{output, basis} on that same output (the update model is diagonal). Parameters
+  // come grouped by input (Parameterization): filter one input's columns at a time.
+  auto psi = [&](Eigen::Index p) {
+    return basis.psi[parameters[p].output].col(parameters[p].basis);
+  };
   // (5.35)/(5.36): A = Psi'(SG' W_e SG + W_ff + W_dff) Psi, with its W_ff and W_dff parts; only
   // parameters on the same input meet.
   Eigen::MatrixXd a = Eigen::MatrixXd::Zero(count, count);
   Eigen::MatrixXd p_ff = a, p_dff = a;
-  Eigen::VectorXd gradient_e(count);  // Psi' SG' W_e e_j
-  for (Eigen::Index p = 0; p < count; ++p) {
-    const int i = parameters[p].input;
-    gradient_e[p] = weights.error[i] * sg_psi.col(p).dot(error_j.row(i).transpose());
-    for (Eigen::Index q = 0; q <= p; ++q) {
-      if (parameters[q].input != i) continue;
-      const double psi_psi = psi.col(p).dot(psi.col(q));
-      p_ff(p, q) = p_ff(q, p) = weights.feedforward[i] * psi_psi;
-      p_dff(p, q) = p_dff(q, p) = weights.feedforward_change[i] * psi_psi;
-      a(p, q) = a(q, p) =
-          weights.error[i] * sg_psi.col(p).dot(sg_psi.col(q)) + p_ff(p, q) + p_dff(p, q);
+  Eigen::VectorXd gradient_e = Eigen::VectorXd::Zero(count);  // Psi' SG' W_e e_j
+  std::vector<std::pair<Eigen::Index, Eigen::Index>> groups;  // [first, last) per input
+  Eigen::MatrixXd gram;
+  Eigen::VectorXd cross;
+  for (Eigen::Index first = 0; first < count;) {
+    const int i = parameters[first].input;
+    Eigen::Index last = first;
+    while (last < count && parameters[last].input == i) ++last;
+    groups.emplace_back(first, last);
+    std::vector<const double*> columns;
+    for (Eigen::Index p = first; p < last; ++p) columns.push_back(psi(p).data());
+    const Eigen::VectorXd e_i = error_j.row(i).transpose();
+    model[i].GramOfColumns(columns, samples, e_i.data(), &gram, &cross);
+    const Eigen::Index m = last - first;
+    gradient_e.segment(first, m) = weights.error[i] * cross;
+    for (Eigen::Index p = first; p < last; ++p) {
+      for (Eigen::Index q = first; q <= p; ++q) {
+        const double psi_psi = psi(p).dot(psi(q));
+        p_ff(p, q) = p_ff(q, p) = weights.feedforward[i] * psi_psi;
+        p_dff(p, q) = p_dff(q, p) = weights.feedforward_change[i] * psi_psi;
+        a(p, q) = a(q, p) =
+            weights.error[i] * gram(p - first, q - first) + p_ff(p, q) + p_dff(p, q);
+      }
     }
+    first = last;
   }
   // Columns differ by orders of magnitude (snap vs position): solve in scaled parameters
   // theta = S^-1 x with unit diagonal; an unexcited parameter (zero column) keeps scale 1.
@@ -168,7 +179,7 @@ StatusOr<BasisUpdate> UpdateParameters(const std::vector<ParameterIndex>& parame
     for (Eigen::Index p = 0; p < count; ++p) {
       const int i = parameters[p].input;
       jacobian.block(i * samples, p, samples, 1) =
-          psi.col(p) * (inverse_scale[p] / options.max_abs_input[i]);
+          psi(p) * (inverse_scale[p] / options.max_abs_input[i]);
     }
     const Eigen::VectorXd x =
         SolveConstrainedQp(a_scaled, inverse_scale.cwiseProduct(c), jacobian,
@@ -178,11 +189,14 @@ StatusOr<BasisUpdate> UpdateParameters(const std::vector<ParameterIndex>& parame
   }
 
   update.feedforward = Feedforward(parameters, basis, axes, update.theta);
-  // (5.31): e_{j+1} = e_j - SG Psi (theta_{j+1} - theta_j).
+  // (5.31): e_{j+1} = e_j - SG Psi (theta_{j+1} - theta_j), one filtering per input.
   update.predicted_error = error_j;
   const Eigen::VectorXd change = update.theta - theta_j;
-  for (Eigen::Index p = 0; p < count; ++p) {
-    update.predicted_error.row(parameters[p].input) -= change[p] * sg_psi.col(p).transpose();
+  for (const auto& [first, last] : groups) {
+    const int i = parameters[first].input;
+    Eigen::VectorXd du = Eigen::VectorXd::Zero(samples);
+    for (Eigen::Index p = first; p < last; ++p) du += change[p] * psi(p);
+    update.predicted_error.row(i) -= model[i].Apply(du).transpose();
   }
   // (5.38): sigma_max(A^-1 Psi'W_dff Psi), A^+ on the excited subspace.
   const Eigen::MatrixXd a_pinv =

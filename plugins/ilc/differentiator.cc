@@ -62,24 +62,32 @@ StatusOr<Eigen::VectorXd> MultirateZohDifference(const ReferenceSamples& referen
   if (!chain.ok()) return chain.status();
   auto lifted = lti::Lift(*chain, order);
   if (!lifted.ok()) return lifted.status();
-  // B_nd (n x n) is invertible: the chain is controllable in n steps.
-  const Eigen::PartialPivLU<Eigen::MatrixXd> b_lifted(lifted->B);
+  // B_nd (n x n) is invertible: the chain is controllable in n steps. n <= 4: invert once.
+  const Eigen::MatrixXd b_inverse = lifted->B.partialPivLu().inverse();
   const Eigen::MatrixXd& a_lifted = lifted->A;
 
   // The state r_bar_n = S_n [r, r', ..., r^(n-1)] (4.30) at sample k; at rest after the trial.
-  auto state_at = [&](Eigen::Index k) -> Eigen::VectorXd {
-    if (k < samples) return reference.row(k).head(order).transpose();
-    Eigen::VectorXd rest = Eigen::VectorXd::Zero(order);
-    rest[0] = reference(samples - 1, 0);
-    return rest;
+  auto state_at = [&](Eigen::Index k, double* x) {
+    for (int m = 0; m < order; ++m) {
+      x[m] = k < samples ? reference(k, m) : (m == 0 ? reference(samples - 1, 0) : 0.0);
+    }
   };
   Eigen::VectorXd psi(samples);
+  double x0[4], x1[4], rhs[4];
   for (Eigen::Index start = 0; start < samples; start += order) {
     // (4.31): u_[i] = B_nd^-1 (x[i+1] - A_nd x[i]) with x[i] = r_bar_n[i], then L_n^-1.
-    const Eigen::VectorXd block =
-        b_lifted.solve(state_at(start + order) - a_lifted * state_at(start));
+    state_at(start, x0);
+    state_at(start + order, x1);
+    for (int i = 0; i < order; ++i) {
+      rhs[i] = x1[i];
+      for (int j = 0; j < order; ++j) rhs[i] -= a_lifted(i, j) * x0[j];
+    }
     const Eigen::Index used = std::min<Eigen::Index>(order, samples - start);
-    psi.segment(start, used) = block.head(used);
+    for (Eigen::Index s = 0; s < used; ++s) {
+      double u = 0.0;
+      for (int i = 0; i < order; ++i) u += b_inverse(s, i) * rhs[i];
+      psi[start + s] = u;
+    }
   }
   return psi;
 }

@@ -273,7 +273,8 @@ Status Design(const v1::IlcRequest& request, v1::IlcResult* result) {
       if (!f.ok()) return f.status();
       f_j = *f;
     }
-    const double tol = request.band_tolerance() == 0.0 ? 1e-13 : request.band_tolerance();
+    const double tol =
+        request.band_tolerance() == 0.0 ? kDefaultBandTolerance : request.band_tolerance();
     if (!(std::isfinite(tol) && tol > 0.0 && tol < 1.0)) {
       return InvalidArgument("band_tolerance", Num(tol) + " is not in (0, 1)");
     }

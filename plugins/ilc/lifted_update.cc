@@ -16,6 +16,10 @@ class BandedCholesky {
     common_.nmethods = 1;
     common_.method[0].ordering = CHOLMOD_NATURAL;
     common_.postorder = false;
+    // Simplicial LL': with the reference BLAS of this platform it beats the supernodal factor on
+    // bands of 100-200 (measured: 97 vs 155 ms at N = 8192, b = 159).
+    common_.supernodal = CHOLMOD_SIMPLICIAL;
+    common_.final_ll = true;
   }
   ~BandedCholesky() {
     if (factor_ != nullptr) cholmod_free_factor(&factor_, &common_);
@@ -58,7 +62,8 @@ class BandedCholesky {
         value[at] = w_e * tail[d] + (d == 0 ? diagonal : 0.0);
       }
     }
-    factor_ = cholmod_analyze(m, &common_);
+    // The pattern depends on (N, band) only: analyse once, refactorise for every axis.
+    if (factor_ == nullptr) factor_ = cholmod_analyze(m, &common_);
     const bool analysed = factor_ != nullptr;
     if (analysed) cholmod_factorize(m, factor_, &common_);
     cholmod_free_sparse(&m, &common_);
@@ -105,38 +110,48 @@ StatusOr<LiftedUpdate> UpdateLifted(const std::vector<ProcessSensitivity>& model
   LiftedUpdate update;
   update.feedforward.resize(feedforward_j.rows(), samples);
   update.predicted_error = error_j;
+  // SG's Markov parameters per axis and one bandwidth for all (one symbolic analysis).
+  std::vector<Eigen::VectorXd> impulse;
+  Eigen::Index band = 0;
   for (size_t axis = 0; axis < model.size(); ++axis) {
     const std::string field = "model.axes[" + std::to_string(axis) + "]";
     const Eigen::Index i = static_cast<Eigen::Index>(axis);
-    const double w_e = weights.error[i], w_ff = weights.feedforward[i];
-    const double w_dff = weights.feedforward_change[i];
-    if (!(w_ff + w_dff > 0.0)) {
+    if (!(weights.feedforward[i] + weights.feedforward_change[i] > 0.0)) {
       return InvalidArgument("weights",
                              "W_ff + W_dff is 0 on input " + std::to_string(axis) +
                                  ": lifted ILC needs it > 0 (the last input sample reaches no "
                                  "error sample, so J'J is singular)");
     }
-    const ProcessSensitivity& sg = model[axis];
-    const Eigen::VectorXd h_full = sg.ImpulseResponse(samples);
-    const double peak = h_full.cwiseAbs().maxCoeff();
-    Eigen::Index band = 0;
+    impulse.push_back(model[axis].ImpulseResponse(samples));
+    const Eigen::VectorXd& h = impulse.back();
+    const double peak = h.cwiseAbs().maxCoeff();
+    Eigen::Index axis_band = 0;
     for (Eigen::Index k = samples - 1; k >= 0; --k) {
-      if (std::abs(h_full[k]) > band_tolerance * peak) {
-        band = k;
+      if (std::abs(h[k]) > band_tolerance * peak) {
+        axis_band = k;
         break;
       }
     }
-    if (band > kMaxLiftedBandwidth) {
+    if (axis_band > kMaxLiftedBandwidth) {
       return Status(StatusCode::kFailed,
                     "SG's impulse response stays above " + std::to_string(band_tolerance) +
-                        " of its peak for " + std::to_string(band) + " samples (limit " +
+                        " of its peak for " + std::to_string(axis_band) + " samples (limit " +
                         std::to_string(kMaxLiftedBandwidth) +
                         "): the lifted matrices are not banded; add feedback or raise "
                         "band_tolerance",
                     field);
     }
-    update.bandwidth.push_back(static_cast<int>(band));
-    BandedCholesky cholesky;
+    update.bandwidth.push_back(static_cast<int>(axis_band));
+    band = std::max(band, axis_band);
+  }
+  BandedCholesky cholesky;
+  for (size_t axis = 0; axis < model.size(); ++axis) {
+    const std::string field = "model.axes[" + std::to_string(axis) + "]";
+    const Eigen::Index i = static_cast<Eigen::Index>(axis);
+    const double w_e = weights.error[i], w_ff = weights.feedforward[i];
+    const double w_dff = weights.feedforward_change[i];
+    const ProcessSensitivity& sg = model[axis];
+    const Eigen::VectorXd& h_full = impulse[axis];
     if (Status s = cholesky.Factorize(h_full, static_cast<int>(band), w_e, w_ff + w_dff, field);
         !s.ok()) {
       return s;
@@ -149,20 +164,26 @@ StatusOr<LiftedUpdate> UpdateLifted(const std::vector<ProcessSensitivity>& model
     update.feedforward.row(i) = f_next.transpose();
     update.predicted_error.row(i) -= sg.Apply(f_next - f_j).transpose();
     if (w_dff > 0.0) {
-      // lambda_max(M^-1) by power iteration on M^-1 (M symmetric positive definite).
-      Eigen::VectorXd v = Eigen::VectorXd::Ones(samples).normalized();
-      double lambda = 0.0;
-      for (int it = 0; it < 50; ++it) {
-        const Eigen::VectorXd w = cholesky.Solve(v);
-        const double next = v.dot(w);
-        v = w.normalized();
-        if (std::abs(next - lambda) <= 1e-10 * next) {
+      double lambda_min = 0.0;  // of M
+      if (h_full[0] == 0.0) {
+        // A strictly proper SG (h[0] = 0): the last column of J is zero, so J'J is singular and
+        // lambda_min(M) = W_ff + W_dff exactly.
+        lambda_min = w_ff + w_dff;
+      } else {
+        // lambda_max(M^-1) by power iteration with the factor (M symmetric positive definite).
+        Eigen::VectorXd v = Eigen::VectorXd::Ones(samples).normalized();
+        double lambda = 0.0;
+        for (int it = 0; it < 100; ++it) {
+          const Eigen::VectorXd w = cholesky.Solve(v);
+          const double next = v.dot(w);
+          v = w.normalized();
+          const bool settled = std::abs(next - lambda) <= 1e-9 * next;
           lambda = next;
-          break;
+          if (settled) break;
         }
-        lambda = next;
+        lambda_min = 1.0 / lambda;
       }
-      update.convergence_value = std::max(update.convergence_value, w_dff * lambda);
+      update.convergence_value = std::max(update.convergence_value, w_dff / lambda_min);
     }
   }
   return update;

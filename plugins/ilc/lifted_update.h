@@ -30,6 +30,10 @@ struct LiftedUpdate {
   std::vector<int> bandwidth;  // per axis, samples
 };
 
+// band_tolerance when the request gives none: entries of J'J outside the band are below ~1e-8 of
+// its diagonal, far below measurement noise, and the band (and the N b^2 factor) stays small.
+inline constexpr double kDefaultBandTolerance = 1e-8;
+
 // Longest impulse response accepted as "banded" (the factor costs N b^2).
 inline constexpr int kMaxLiftedBandwidth = 4096;
 

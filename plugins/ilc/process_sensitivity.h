@@ -8,6 +8,7 @@
 #include <Eigen/Dense>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "servotune/sdk/lti/biquad.h"
 #include "servotune/sdk/lti/state_space.h"
@@ -30,16 +31,27 @@ class ProcessSensitivity {
   // y = SG u from rest (u and y of the same length; may alias).
   void Apply(const double* u, double* y, Eigen::Index samples) const;
   Eigen::VectorXd Apply(const Eigen::VectorXd& u) const;
+  // g_c = SG u_c for the columns u_c (each `samples` long), all in one pass, reduced on the fly
+  // to the Gram matrix G'G and G'e (e: `samples` values), so G (N x P) is never stored.
+  void GramOfColumns(const std::vector<const double*>& inputs, Eigen::Index samples,
+                     const double* e, Eigen::MatrixXd* gram, Eigen::VectorXd* cross) const;
   // SG^T v for the N x N lifted SG: reverse, apply, reverse.
   Eigen::VectorXd ApplyTranspose(const Eigen::VectorXd& v) const;
   // The Markov parameters h[0..samples-1] (the first column of the lifted SG).
   Eigen::VectorXd ImpulseResponse(Eigen::Index samples) const;
 
   const lti::StateSpace& plant() const { return plant_; }
+  // The closed loop u_ff -> y as one discrete state-space model (plant states, then controller).
+  const lti::StateSpace& closed_loop() const { return closed_loop_; }
 
  private:
   lti::StateSpace plant_;
-  std::optional<lti::BiquadCascade> feedback_;
+  lti::StateSpace closed_loop_;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> a_rows_;  // A_cl
 };
+
+// A biquad cascade as a state-space model: each section in direct form II transposed,
+// w = b0 v + s1, s1' = b1 v - a1 w + s2, s2' = b2 v - a2 w, in series after the gain.
+lti::StateSpace CascadeStateSpace(const lti::BiquadCascade& cascade);
 
 }  // namespace servotune::ilc

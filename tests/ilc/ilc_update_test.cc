@@ -194,6 +194,12 @@ TEST(LiftedUpdate, MatchesTheDenseNormOptimalSolution) {
   }
   auto update = UpdateLifted(model, w, f_j, e_j, 1e-13);
   ASSERT_TRUE(update.ok()) << update.status().ToString();
+  // The default cut (1e-8 of the peak) drops J'J entries below 1e-8 of its diagonal.
+  auto coarse = UpdateLifted(model, w, f_j, e_j, kDefaultBandTolerance);
+  ASSERT_TRUE(coarse.ok());
+  EXPECT_LT(coarse->bandwidth[0], update->bandwidth[0]);
+  EXPECT_LT((coarse->feedforward - update->feedforward).cwiseAbs().maxCoeff(),
+            1e-5 * update->feedforward.cwiseAbs().maxCoeff());
   for (int i = 0; i < 2; ++i) {
     const Eigen::MatrixXd j = Lifted(model[i], n);
     const Eigen::MatrixXd m =
@@ -224,7 +230,9 @@ TEST(LiftedUpdate, MatchesTheDenseNormOptimalSolution) {
     expected_value = std::max(expected_value, w.feedforward_change[i] / lambda_min);
   }
   EXPECT_NEAR(update->convergence_value, expected_value, 1e-3 * expected_value);
-  EXPECT_LT(update->convergence_value, 1.0);
+  // Axis 1 has W_ff = 0: the last input sample reaches no error (h[0] = 0) and is never learnt,
+  // so M^-1 W_dff has the eigenvalue 1 there.
+  EXPECT_NEAR(update->convergence_value, 1.0, 1e-12);
 }
 
 TEST(LiftedUpdate, NeedsARegularisingWeight) {
