@@ -185,6 +185,11 @@ Status ReadRequest(const v1::ResonantFilterRequest& request, LoopData* data, Set
   }
   const int C = request.cases_size();
   if (C < 1) return InvalidArgument("cases", "no plant case given");
+  // The screened grid indexes 4 constraint families x cases x frequencies with an int.
+  if (4.0 * C * K > static_cast<double>(std::numeric_limits<int>::max())) {
+    return InvalidArgument("cases", std::to_string(C) + " cases x " + std::to_string(K) +
+                                        " points are too many grid points");
+  }
   data->gp.resize(K, C);
   data->gv.resize(K, C);
   data->d.resize(K, C);

@@ -458,6 +458,19 @@ TEST(ResonantFilter, GeneratedRequestThroughTheCli) {
   EXPECT_LT(result.worst_error_after_m(), result.worst_error_before_m());
   EXPECT_EQ(result.filters(0).actuator(), "pzt");
   EXPECT_TRUE(result.filters(0).filter().has_discrete());
+
+  // The bundled example (3 cases, every 20th point) stays a valid request.
+  const std::string example_out = ::testing::TempDir() + "resonant_filter_example_result.json";
+  ASSERT_EQ(RunCommand(bin + "servotune design resonant_filter --local --request " +
+                       std::string(SERVOTUNE_SOURCE_DIR) +
+                       "/deploy/examples/resonant_filter_request.json --out " + example_out +
+                       " > /dev/null"),
+            0);
+  v1::ResonantFilterResult example;
+  ASSERT_TRUE(ParseJson(Slurp(example_out), &example).ok());
+  EXPECT_TRUE(example.feasible());
+  EXPECT_EQ(example.cases_size(), 3);
+  EXPECT_LT(example.worst_error_after_m(), example.worst_error_before_m());
 }
 
 }  // namespace
