@@ -17,7 +17,11 @@
 #include <sstream>
 #include <tuple>
 
+#include "axis_design.h"
+#include "servotune/sdk/conic/problem.h"
 #include "servotune/sdk/json.h"
+#include "servotune/sdk/lti/filters.h"
+#include "servotune/sdk/mimo/margins.h"
 
 namespace servotune {
 namespace {
@@ -207,6 +211,97 @@ ClosedLoops Close(const v1::PeakFilterRequest& request, const Stage& s,
     c.loci_after = std::min(c.loci_after, (lambda.array() + 1.0).abs().minCoeff());
   }
   return c;
+}
+
+// A small SISO problem of its own: L0 = k (1 + s / w_z) / (s^2 (1 + s / w_p)), |d| a line at
+// 6.5 Hz, lambda = 0.3 in [10, 40) Hz.
+peak_filter::AxisProblem SmallProblem() {
+  peak_filter::AxisProblem p;
+  p.freq_hz = Eigen::ArrayXd::LinSpaced(400, 0.0, 2.7).unaryExpr([](double e) {
+    return std::pow(10.0, e);
+  });
+  const Eigen::ArrayXcd s = Complex(0, 2 * kPi) * p.freq_hz;
+  const double wz = 2 * kPi * 8, wp = 2 * kPi * 60;
+  p.loop = 4e4 * (1.0 + s / wz) / (s * s * (1.0 + s / wp));
+  const double w0 = 2 * kPi * 6.5;
+  p.disturbance_abs = (1e-4 * 2 * 0.03 * w0 * s / (s * s + 2 * 0.03 * w0 * s + w0 * w0)).abs();
+  p.interaction =
+      (p.freq_hz >= 10 && p.freq_hz < 40).select(Eigen::ArrayXd::Constant(400, 0.3), 0.0);
+  p.bases = *lti::PeakFilter::AffineBases(6.5, p.freq_hz, 0.0);
+  p.circle = *mimo::MarginCircleFrom(4.0, 20.0);
+  p.beta = 2.0;
+  return p;
+}
+
+// (7.26)-(7.28): Re(conj(u_k) u) / |u_k| <= |u| with equality at x_k, so the linearised
+// constraints are an inner approximation, tight at the iterate; and the conic subproblem holds
+// exactly the linearised cones.
+TEST(AxisDesign, TheLinearisationIsAnInnerApproximationTightAtTheIterate) {
+  const peak_filter::AxisProblem problem = SmallProblem();
+  const auto constraints = peak_filter::AxisConstraints::Build(problem);
+  ASSERT_TRUE(constraints.ok()) << constraints.status().ToString();
+  const double alpha = 3e6;  // above the threshold: some cones are violated
+  peak_filter::AlphaFeasibility feasibility(*constraints, alpha, Eigen::Vector2d(0.02, 0.004));
+  const auto scales = constraints->ScalesAt(0.02, 0.004);
+  std::srand(5);
+  auto uniform = [](double lo, double hi) { return lo + (hi - lo) * std::rand() / RAND_MAX; };
+  Eigen::VectorXd violation(constraints->num_entries());
+  bool any_violated = false;
+  for (int trial = 0; trial < 20; ++trial) {
+    Eigen::VectorXd x_k(3), x(3);
+    x_k << uniform(0.01, 0.9), uniform(0.001, 0.005), 0.0;
+    x << uniform(0.01, 0.9), uniform(0.001, 0.005), -10.0;  // s = -10: every excess shows
+    // The largest linearised relative excess at x, against the true one.
+    feasibility.SubproblemViolation(x_k, x, violation);
+    const double linearised = violation.maxCoeff() - 10.0;
+    const double truth = constraints->TrueSlack(x[0], x[1], alpha, scales);
+    EXPECT_GE(linearised, truth - 1e-12) << trial;
+    Eigen::VectorXd at_k = x_k;
+    at_k[2] = -10.0;
+    feasibility.SubproblemViolation(x_k, at_k, violation);
+    EXPECT_NEAR(violation.maxCoeff() - 10.0, constraints->TrueSlack(x_k[0], x_k[1], alpha, scales),
+                1e-12);
+    // The subproblem on every entry: its largest cone violation is the same number (x satisfies
+    // its linear rows: eta <= rho / 2 (7.22), s on the floor).
+    conic::Problem subproblem(3);
+    ASSERT_TRUE(feasibility.Convexify(x_k, &subproblem).ok());
+    x[1] = std::min(x[1], x[0] / 2);
+    x[2] = -peak_filter::kSlackFloor;
+    feasibility.SubproblemViolation(x_k, x, violation);
+    EXPECT_NEAR(subproblem.MaxViolation(x), violation.maxCoeff(),
+                1e-12 + 1e-9 * violation.maxCoeff());
+    any_violated = any_violated || violation.maxCoeff() > 0;
+  }
+  EXPECT_TRUE(any_violated);  // the comparison above was not only 0 = 0
+}
+
+// The bisection on the small problem against a brute-force search over (rho, eta).
+TEST(AxisDesign, TheBisectionBracketsTheBruteForceOptimum) {
+  const peak_filter::AxisProblem p = SmallProblem();
+  peak_filter::AxisOptions options;
+  options.alpha_min = 1e3;
+  options.alpha_max = 1e7;
+  const auto design = peak_filter::DesignAxis(p, options);
+  ASSERT_TRUE(design.ok()) << design.status().ToString();
+  ASSERT_TRUE(design->feasible);
+  EXPECT_LE(design->alpha_infeasible / design->alpha, 1.01);
+  double best = 0;
+  for (int i = 0; i < 150; ++i) {
+    const double rho = 0.005 + 0.995 * i / 149;
+    for (int j = 1; j <= 100; ++j) {
+      const double eta = rho / 2 * j / 100;
+      const Eigen::ArrayXcd L = p.loop * PeakResponse(6.5, rho, eta, 0, p.freq_hz);
+      if (((L + p.circle.sigma).abs() < p.circle.radius).any()) continue;
+      if ((p.interaction * L.abs() > (1.0 + L).abs()).any()) continue;
+      best = std::max(best, ((1.0 + L).abs() / p.disturbance_abs).minCoeff());
+    }
+  }
+  EXPECT_GT(best, 0);
+  EXPECT_LE(best, design->alpha_infeasible);
+  EXPECT_GE(design->alpha, best / 1.01 / 1.01);  // the grid search is itself ~1 % coarse
+  std::cout << "small problem: alpha " << design->alpha << " (ng " << design->alpha_infeasible
+            << "), brute force " << best << ", rho " << design->rho << ", eta " << design->eta
+            << "\n";
 }
 
 TEST(PeakFilter, XAxisDesignMeetsTheAcceptance) {
