@@ -1,5 +1,6 @@
 // The resonant_filter plugin through servotuned over DDS (the CLI's --server path): a thinned
-// 2-case benchmark request gives the same design as the in-process run.
+// 2-case benchmark request gives the same design as the in-process run (the whole benchmark with
+// SERVOTUNE_RF_FULL_REQUEST=1).
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -31,8 +32,12 @@ TEST(ResonantFilterServer, DesignOverTheBusMatchesTheLocalDesign) {
   unsetenv("SERVOTUNE_DDS_CONFIG");
   TempDir dir;
   const std::string request = dir.File("request.json");
+  // SERVOTUNE_RF_FULL_REQUEST=1: the whole benchmark (9 cases x 25 101 points, ~11 MB of
+  // protobuf on the bus) instead of the thinned 2-case request.
+  const bool full = std::getenv("SERVOTUNE_RF_FULL_REQUEST") != nullptr;
+  const std::string selection = full ? "" : " --cases 4,9 --stride 10";
   const int made = std::system((testing::BinDir() + "/make_hdd_request --data " + DataDir() +
-                                " --cases 4,9 --stride 10 --omit-spectra --out " + request)
+                                selection + " --omit-spectra --out " + request)
                                    .c_str());
   ASSERT_EQ(made, 0);
   ServerProcess server(dir);
@@ -50,7 +55,7 @@ TEST(ResonantFilterServer, DesignOverTheBusMatchesTheLocalDesign) {
   ASSERT_TRUE(ParseJson(testing::ReadFile(dir.File("remote.json")), &from_server).ok());
   ASSERT_TRUE(ParseJson(testing::ReadFile(dir.File("local.json")), &from_local).ok());
   EXPECT_TRUE(from_server.feasible());
-  ASSERT_EQ(from_server.cases_size(), 2);
+  ASSERT_EQ(from_server.cases_size(), full ? 9 : 2);
   EXPECT_LT(from_server.worst_error_after_m(), from_server.worst_error_before_m());
   // The same deterministic computation in both places: identical filters and figures.
   ASSERT_EQ(from_server.filters_size(), from_local.filters_size());
