@@ -13,18 +13,24 @@
 // differences of convex functions. For a fixed alpha the concave -|u| is linearised at the iterate
 // x_k (7.26-7.28), |u| >= Re(conj(u_k) u) / |u_k| (equality at x_k), which makes each step a
 // second-order cone program whose feasible set lies inside the true one. The steps minimise a
-// slack s added to every cone in units of a fixed per-point scale (a phase-one problem):
+// slack s added to every cone in units of a per-point scale (a phase-one problem):
 //
-//   minimise s  s.t.  (|left_k(x)| - Re(conj(h_k) u_k(x))) / c_k <= s,  (7.22),  s >= -1,
+//   minimise s  s.t.  (|left_k(x)| - Re(conj(h_k) u_k(x))) / c_k <= s,  (7.22),  s >= -kSlackFloor,
 //
 // with h_k = u_k(x_k) / |u_k(x_k)| and c_k = |u_k| at the trial's starting point (so s is a
 // margin relative to the right side near the answer). Every accepted iterate is truly feasible
-// with the margin -s, and s decreases monotonically (ccp::Solve). alpha is feasible when the CCP
-// ends with s < 0 (-1e-6, the CCP's feasibility tolerance; s is floored at -kSlackFloor: a trial
-// far inside the feasible set stops early); a geometric bisection on alpha (ccp::Bisect,
-// warm-started from the last feasible point) brackets the threshold to alpha_ng / alpha_ok <=
-// tolerance. The final point is the minimax point at alpha_ok: every constraint that limits alpha
-// is within |s| of active.
+// with the margin -s, and s decreases monotonically (ccp::Solve; its trust region, radius 1 in
+// rho and eta, only shrinks after a step the solver's accuracy made look worse). alpha is feasible
+// when the CCP ends with s < -1e-6 (the CCP's feasibility tolerance); the floor stops a trial far
+// inside the feasible set early. A geometric bisection on alpha (ccp::Bisect, warm-started from the
+// last feasible point) brackets the threshold to alpha_ng / alpha_ok <= tolerance. The final point
+// is the minimax point at alpha_ok: every constraint that limits alpha is within |s| (about 1 %) of
+// active.
+//
+// Speed: the affine pieces of every cone are built once per axis (AxisConstraints); a CCP step
+// only re-linearises. Each step's SOCP is solved by screening (ccp/screening.h) over constraint
+// entries (family x grid point), starting from every 100th entry, the worst entry of each family,
+// the filter frequency and the entries the previous trial left nearly active.
 //
 // Frequencies in Hz on the grid; F evaluated at s = j 2 pi f (continuous) or as implemented by its
 // Tustin biquad at sample_time_s (lti::PeakFilter::AffineBases), so the guarantees hold for the
