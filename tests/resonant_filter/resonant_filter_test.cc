@@ -473,5 +473,27 @@ TEST(ResonantFilter, GeneratedRequestThroughTheCli) {
   EXPECT_LT(example.worst_error_after_m(), example.worst_error_before_m());
 }
 
+// The whole benchmark through the CLI, checked by an independent numpy implementation
+// (check_design.py: the returned biquad cascades against (6.14) at every point of every case).
+TEST(ResonantFilter, FullDesignPassesTheIndependentNumpyCheck) {
+  if (!HaveData()) GTEST_SKIP();
+  if (!std::filesystem::exists("/usr/bin/python3")) GTEST_SKIP() << "no /usr/bin/python3";
+  const std::string bin = std::string(SERVOTUNE_BINARY_DIR) + "/bin/";
+  const std::string request = ::testing::TempDir() + "resonant_filter_full_request.json";
+  const std::string out = ::testing::TempDir() + "resonant_filter_full_result.json";
+  std::filesystem::remove(out);
+  ASSERT_EQ(
+      RunCommand(bin + "make_hdd_request --data " + DataDir() + " --omit-spectra --out " + request),
+      0);
+  ASSERT_EQ(RunCommand(bin + "servotune design resonant_filter --local --request " + request +
+                       " --out " + out + " > /dev/null"),
+            0);
+  EXPECT_EQ(RunCommand("/usr/bin/python3 " + std::string(SERVOTUNE_SOURCE_DIR) +
+                       "/tests/resonant_filter/check_design.py " + request + " " + out),
+            0);
+  std::filesystem::remove(request);
+  std::filesystem::remove(out);
+}
+
 }  // namespace
 }  // namespace servotune::resonant_filter

@@ -1,0 +1,89 @@
+#!/usr/bin/python3
+"""Independent check of a resonant_filter design (numpy only, nothing from servotune).
+
+usage: check_design.py request.json result.json
+
+Evaluates the returned biquad cascades F_p, F_v at z = exp(j 2 pi f T_s), forms 1 + L = 1 + G_p F_p +
+G_v F_v for every case of the request, and checks (6.14) at every grid point: the stroke
+|G_p F_p d / (1 + L)| <= y_p,max (6.12-6.13), |1 + L| >= min(10^(-6/20), min|1 + G|) (6.14d, the
+case's own margin where the given loop has less), the phase of 1 + L within +-90 deg of 1 + G (6.4d);
+and that the worst |e| over the cases falls and the RMS of e falls in every case. Also checks the
+figures the result reports. Prints one line per case; exit status 1 on any failure.
+"""
+import json
+import sys
+
+import numpy as np
+
+RELATIVE = 1e-8  # what an interior-point solution meets its bounds to
+
+
+def complex_of(frf):
+    return np.array(frf["re"]) + 1j * np.array(frf["im"])
+
+
+def cascade_response(discrete, freq_hz, ts):
+    q = np.exp(-2j * np.pi * freq_hz * ts)  # z^-1
+    h = np.full(freq_hz.shape, discrete.get("gain", 1.0), dtype=complex)
+    for s in discrete.get("sections", []):
+        num = s.get("b0", 0.0) + q * (s.get("b1", 0.0) + q * s.get("b2", 0.0))
+        den = 1.0 + q * (s.get("a1", 0.0) + q * s.get("a2", 0.0))
+        h *= num / den
+    return h
+
+
+def main(request_path, result_path):
+    request = json.load(open(request_path))
+    result = json.load(open(result_path))
+    freq = np.array(request["freq_hz"], dtype=float)
+    ts = request["sample_time_s"]
+    filters = {f["actuator"]: f for f in result["filters"]}
+    fp = cascade_response(filters["pzt"]["filter"]["discrete"], freq, ts)
+    fv = cascade_response(filters["vcm"]["filter"]["discrete"], freq, ts)
+    cases = [(complex_of(c["g_pzt"]), complex_of(c["g_vcm"]), complex_of(c["disturbance"]))
+             for c in request["cases"]]
+    y_max = max(np.max(np.abs(gp * d / (1 + gp + gv))) for gp, gv, d in cases)
+    failures = []
+    worst_before = worst_after = 0.0
+    for i, (gp, gv, d) in enumerate(cases):
+        given = 1 + gp + gv
+        loop = 1 + gp * fp + gv * fv
+        bound = min(10 ** (-6 / 20), np.min(np.abs(given)))
+        e_before, e_after = np.abs(d / given), np.abs(d / loop)
+        rms_before = np.sqrt(np.sum(e_before ** 2) / 2)
+        rms_after = np.sqrt(np.sum(e_after ** 2) / 2)
+        stroke = np.max(np.abs(gp * fp * d / loop))
+        margin = np.min(np.abs(loop))
+        cos_phase = np.min(np.real(np.conj(given) * loop) / (np.abs(given) * np.abs(loop)))
+        worst_before = max(worst_before, e_before.max())
+        worst_after = max(worst_after, e_after.max())
+        print("case %d: max|e| %.4f -> %.4f nm, RMS %.4f -> %.4f nm, stroke %.5f <= %.5f nm, "
+              "min|1+L| %.5f >= %.5f, min cos(phase dev) %.2e"
+              % (i + 1, e_before.max() * 1e9, e_after.max() * 1e9, rms_before * 1e9,
+                 rms_after * 1e9, stroke * 1e9, y_max * 1e9, margin, bound, cos_phase))
+        if stroke > y_max * (1 + RELATIVE):
+            failures.append("case %d: stroke %.6g > %.6g" % (i + 1, stroke, y_max))
+        if margin < bound * (1 - RELATIVE):
+            failures.append("case %d: min|1+L| %.8g < %.8g" % (i + 1, margin, bound))
+        if cos_phase < -RELATIVE:
+            failures.append("case %d: phase deviation beyond 90 deg" % (i + 1))
+        if not rms_after < rms_before:
+            failures.append("case %d: RMS of e did not fall" % (i + 1))
+        reported = result["cases"][i]
+        if abs(reported["rms_error_after_m"] - rms_after) > 1e-6 * rms_after:
+            failures.append("case %d: reported RMS %.8g, computed %.8g"
+                            % (i + 1, reported["rms_error_after_m"], rms_after))
+    if not worst_after < worst_before:
+        failures.append("worst |e| did not fall")
+    if abs(result["worst_error_after_m"] - worst_after) > 1e-6 * worst_after:
+        failures.append("reported worst |e| %.8g, computed %.8g"
+                        % (result["worst_error_after_m"], worst_after))
+    for f in failures:
+        print("FAIL:", f)
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 3:
+        sys.exit(__doc__)
+    sys.exit(main(sys.argv[1], sys.argv[2]))
