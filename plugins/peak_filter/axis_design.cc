@@ -328,11 +328,11 @@ StatusOr<AxisDesign> DesignAxis(const AxisProblem& problem, const AxisOptions& o
   ccp::Options ccp_options;
   // A trial that has not reached s < 0 in this many steps counts as infeasible (conservative).
   ccp_options.max_iterations = 12;
-  // Stop when s improves by less than max(1 % of |s|, 5e-4): s is a relative margin, near 0 at
+  // Stop when s improves by less than max(5 % of |s|, 5e-4): s is a relative margin, near 0 at
   // the threshold, where one percent of alpha moves it by about 1e-2; far from 0 only its sign
-  // matters.
-  ccp_options.relative_tolerance = 1e-2;
-  ccp_options.objective_floor = 0.05;
+  // matters (a trial at s = 0.2 that gains less than 0.01 a step will not reach 0).
+  ccp_options.relative_tolerance = 0.05;
+  ccp_options.objective_floor = 0.01;
   ccp_options.feasibility_tolerance = kSlackTolerance;
   // rho and eta live in [0, 1]: a radius of 1 leaves every step to the (inner) linearisation;
   // s is not in the trust region.
