@@ -1,26 +1,13 @@
-// What the solvers' Summary reports are made of: wall-clock seconds and printf-formatted lines.
+// What the solvers' Summary reports are made of (servotune/sdk/text.h), under the names the sdk's
+// sources use.
 #pragma once
 
-#include <chrono>
-#include <cstdio>
-#include <string>
+#include "servotune/sdk/text.h"
 
 namespace servotune::internal {
 
-using Clock = std::chrono::steady_clock;
-
-inline double Seconds(Clock::time_point since) {
-  return std::chrono::duration<double>(Clock::now() - since).count();
-}
-
-// printf into a std::string of whatever length the line needs.
-template <typename... Args>
-std::string Format(const char* format, Args... args) {
-  const int n = std::snprintf(nullptr, 0, format, args...);
-  if (n <= 0) return {};
-  std::string text(static_cast<size_t>(n), '\0');
-  std::snprintf(text.data(), text.size() + 1, format, args...);
-  return text;
-}
+using ::servotune::Clock;
+using ::servotune::Format;
+using ::servotune::Seconds;
 
 }  // namespace servotune::internal
