@@ -148,6 +148,12 @@ StatusOr<BasisUpdate> UpdateParameters(const std::vector<ParameterIndex>& parame
         const double psi_psi = psi(p).dot(psi(q));
         p_ff(p, q) = p_ff(q, p) = weights.feedforward[i] * psi_psi;
         p_dff(p, q) = p_dff(q, p) = weights.feedforward_change[i] * psi_psi;
+        if (p == q && weights.feedforward_basis.size() > 0) {
+          p_ff(p, p) += weights.feedforward_basis[parameters[p].basis] * psi_psi;
+        }
+        if (p == q && weights.feedforward_change_basis.size() > 0) {
+          p_dff(p, p) += weights.feedforward_change_basis[parameters[p].basis] * psi_psi;
+        }
         a(p, q) = a(q, p) =
             weights.error[i] * gram(p - first, q - first) + p_ff(p, q) + p_dff(p, q);
       }

@@ -55,6 +55,11 @@ struct Weights {
   Eigen::VectorXd error;               // W_e per output, > 0
   Eigen::VectorXd feedforward;         // W_ff per input, >= 0
   Eigen::VectorXd feedforward_change;  // W_dff per input, >= 0
+  // Optional per-basis diagonals (one per basis, empty = none): the terms
+  // sum_p w_b(p) |psi_p theta_p|^2 added to |u_ff|_Wff^2 and |u_ff - u_ff,j|_Wdff^2, i.e. each
+  // basis's own feedforward contribution penalised (diagonal in theta, in the units of u_ff^2).
+  Eigen::VectorXd feedforward_basis;
+  Eigen::VectorXd feedforward_change_basis;
 };
 
 struct BasisUpdateOptions {

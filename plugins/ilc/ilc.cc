@@ -4,6 +4,7 @@
 #include <iomanip>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "basis_update.h"
@@ -226,7 +227,22 @@ Status Design(const v1::IlcRequest& request, v1::IlcResult* result) {
     auto wdff = ReadWeight(request.weights().feedforward_change(), n, 0.0, false,
                            "weights.feedforward_change");
     if (!wdff.ok()) return wdff.status();
-    weights = {*we, *wff, *wdff};
+    weights = {*we, *wff, *wdff, {}, {}};
+    const int bases = static_cast<int>(orders.size());
+    for (const auto& [values, field, target] :
+         {std::tuple{&request.weights().feedforward_per_basis(), "weights.feedforward_per_basis",
+                     &weights.feedforward_basis},
+          std::tuple{&request.weights().feedforward_change_per_basis(),
+                     "weights.feedforward_change_per_basis", &weights.feedforward_change_basis}}) {
+      if (values->empty()) continue;
+      if (values->size() != bases) {
+        return InvalidArgument(field, std::to_string(values->size()) + " values for " +
+                                          std::to_string(bases) + " bases");
+      }
+      auto w = ReadWeight(*values, bases, 0.0, false, field);
+      if (!w.ok()) return w.status();
+      *target = *w;
+    }
   }
   std::vector<ProcessSensitivity> model;
   for (int i = 0; i < n; ++i) {

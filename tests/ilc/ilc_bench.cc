@@ -53,8 +53,8 @@ void BM_BasisUpdate(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const std::vector<ProcessSensitivity> model = BeamModel();
   const auto parameters = Parameterization(Structure::kFull, 2, 4);
-  const Weights w{Eigen::Vector2d::Ones(), Eigen::Vector2d::Zero(),
-                  Eigen::Vector2d::Constant(1e-9)};
+  const Weights w{
+      Eigen::Vector2d::Ones(), Eigen::Vector2d::Zero(), Eigen::Vector2d::Constant(1e-9), {}, {}};
   const Eigen::MatrixXd e = RandomError(n);
   const Eigen::VectorXd theta = Eigen::VectorXd::Zero(16);
   const std::vector<ReferenceSamples> reference = References(n);
@@ -109,8 +109,8 @@ void BM_LiftedUpdate(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const double tolerance = std::pow(10.0, -static_cast<double>(state.range(1)));  // band_tolerance
   const std::vector<ProcessSensitivity> model = BeamModel();
-  const Weights w{Eigen::Vector2d::Ones(), Eigen::Vector2d::Zero(),
-                  Eigen::Vector2d::Constant(1e-9)};
+  const Weights w{
+      Eigen::Vector2d::Ones(), Eigen::Vector2d::Zero(), Eigen::Vector2d::Constant(1e-9), {}, {}};
   const Eigen::MatrixXd e = RandomError(n);
   const Eigen::MatrixXd f = Eigen::MatrixXd::Zero(2, n);
   int band = 0;

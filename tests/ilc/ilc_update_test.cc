@@ -89,7 +89,8 @@ TEST(BasisUpdate, MatchesTheDenseNormOptimalFormulas) {
   const std::vector<ParameterIndex> parameters = Parameterization(Structure::kFull, 2, 4);
   const int p = static_cast<int>(parameters.size());
   ASSERT_EQ(p, 16);
-  Weights w{Eigen::Vector2d(1.0, 3.0), Eigen::Vector2d(1e-9, 2e-9), Eigen::Vector2d(4e-8, 1e-8)};
+  Weights w{Eigen::Vector2d(1.0, 3.0), Eigen::Vector2d(1e-9, 2e-9), Eigen::Vector2d(4e-8, 1e-8),
+            Eigen::Vector4d(0.0, 1e-9, 0.0, 2e-9), Eigen::Vector4d(1e-8, 0.0, 0.0, 3e-8)};
   Eigen::VectorXd theta_j = Eigen::VectorXd::LinSpaced(p, -0.5, 0.7);
   Eigen::MatrixXd e_j(2, n);
   for (int k = 0; k < n; ++k) e_j.col(k) << 1e-4 * std::sin(0.1 * k), 3e-5 * std::cos(0.07 * k);
@@ -115,8 +116,16 @@ TEST(BasisUpdate, MatchesTheDenseNormOptimalFormulas) {
   const Eigen::MatrixXd we = diag(w.error), wff = diag(w.feedforward),
                         wdff = diag(w.feedforward_change);
   const Eigen::MatrixXd h = sg.transpose() * we * sg;
-  const Eigen::MatrixXd a = psi.transpose() * (h + wff + wdff) * psi;
-  const Eigen::MatrixXd q_filter = a.ldlt().solve(psi.transpose() * (h + wdff) * psi);     // (5.35)
+  // The per-basis diagonals: D(p, p) = w_b(p) |psi_p|^2 next to Psi'W_ff Psi and Psi'W_dff Psi.
+  Eigen::VectorXd d_ff(p), d_dff(p);
+  for (int q = 0; q < p; ++q) {
+    d_ff[q] = w.feedforward_basis[parameters[q].basis] * psi.col(q).squaredNorm();
+    d_dff[q] = w.feedforward_change_basis[parameters[q].basis] * psi.col(q).squaredNorm();
+  }
+  const Eigen::MatrixXd p_dff = psi.transpose() * wdff * psi + Eigen::MatrixXd(d_dff.asDiagonal());
+  const Eigen::MatrixXd a =
+      psi.transpose() * (h + wff) * psi + Eigen::MatrixXd(d_ff.asDiagonal()) + p_dff;
+  const Eigen::MatrixXd q_filter = a.ldlt().solve(psi.transpose() * h * psi + p_dff);      // (5.35)
   const Eigen::MatrixXd l_filter = a.ldlt().solve(psi.transpose() * sg.transpose() * we);  // (5.36)
   Eigen::VectorXd e_stacked(2 * n);
   e_stacked << e_j.row(0).transpose(), e_j.row(1).transpose();
@@ -142,7 +151,7 @@ TEST(BasisUpdate, UnexcitedParametersKeepTheirValue) {
   // A zero reference on output 1: its basis functions are zero (as R_z in M 5.5).
   c.basis.psi[1].setZero();
   const std::vector<ParameterIndex> parameters = Parameterization(Structure::kFull, 2, 4);
-  Weights w{Eigen::Vector2d::Ones(), Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
+  Weights w{Eigen::Vector2d::Ones(), Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), {}, {}};
   const Eigen::VectorXd theta_j = Eigen::VectorXd::Constant(16, 0.25);
   Eigen::MatrixXd e_j = Eigen::MatrixXd::Constant(2, c.n, 1e-3);
   auto update = UpdateParameters(parameters, c.basis, c.model, w, theta_j, e_j, {});
@@ -158,7 +167,7 @@ TEST(BasisUpdate, UnexcitedParametersKeepTheirValue) {
 TEST(BasisUpdate, ActuatorLimitsHold) {
   TwoAxisCase c;
   const std::vector<ParameterIndex> parameters = Parameterization(Structure::kDiagonal, 2, 4);
-  Weights w{Eigen::Vector2d::Ones(), Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
+  Weights w{Eigen::Vector2d::Ones(), Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), {}, {}};
   const Eigen::VectorXd theta_j = Eigen::VectorXd::Zero(8);
   Eigen::MatrixXd e_j(2, c.n);
   for (int k = 0; k < c.n; ++k) e_j.col(k) << 1e-2 * std::sin(0.1 * k), 1e-2 * std::cos(0.05 * k);
@@ -186,7 +195,8 @@ TEST(BasisUpdate, ActuatorLimitsHold) {
 TEST(LiftedUpdate, MatchesTheDenseNormOptimalSolution) {
   const std::vector<ProcessSensitivity> model = {Axis(2.0, true), Axis(0.2, true)};
   const int n = 240;
-  Weights w{Eigen::Vector2d(1.0, 2.0), Eigen::Vector2d(1e-9, 0.0), Eigen::Vector2d(1e-8, 5e-8)};
+  Weights w{
+      Eigen::Vector2d(1.0, 2.0), Eigen::Vector2d(1e-9, 0.0), Eigen::Vector2d(1e-8, 5e-8), {}, {}};
   Eigen::MatrixXd f_j(2, n), e_j(2, n);
   for (int k = 0; k < n; ++k) {
     f_j.col(k) << 0.1 * std::sin(0.05 * k), -0.02 * std::cos(0.03 * k);
@@ -237,7 +247,7 @@ TEST(LiftedUpdate, MatchesTheDenseNormOptimalSolution) {
 
 TEST(LiftedUpdate, NeedsARegularisingWeight) {
   const std::vector<ProcessSensitivity> model = {Axis(1.0, true)};
-  Weights w{Eigen::VectorXd::Ones(1), Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1)};
+  Weights w{Eigen::VectorXd::Ones(1), Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1), {}, {}};
   auto update =
       UpdateLifted(model, w, Eigen::MatrixXd::Zero(1, 50), Eigen::MatrixXd::Ones(1, 50), 1e-13);
   ASSERT_FALSE(update.ok());
@@ -307,6 +317,8 @@ TEST(IlcDesign, RejectsBadInputNamingTheField) {
       {[](v1::IlcRequest* r) { r->mutable_weights()->add_error(-1); }, "weights.error[0]"},
       {[](v1::IlcRequest* r) { r->mutable_limits()->add_max_abs(0); }, "limits.max_abs[0]"},
       {[](v1::IlcRequest* r) { r->set_mode("dense"); }, "mode"},
+      {[](v1::IlcRequest* r) { r->mutable_weights()->add_feedforward_per_basis(1); },
+       "weights.feedforward_per_basis"},
       {[](v1::IlcRequest* r) { r->add_basis("snap"); }, "reference.orders"},
   };
   for (const Case& c : cases) {
