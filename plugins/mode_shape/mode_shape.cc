@@ -15,28 +15,15 @@
 #include "servotune/sdk/lti/filters.h"
 #include "servotune/sdk/lti/tustin.h"
 #include "servotune/sdk/mimo/loci.h"
+#include "servotune/sdk/text.h"
 
 namespace servotune::mode_shape {
 
 namespace {
 
 using Complex = std::complex<double>;
-using Clock = std::chrono::steady_clock;
 constexpr double kPi = EIGEN_PI;
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-double Seconds(Clock::time_point since) {
-  return std::chrono::duration<double>(Clock::now() - since).count();
-}
-
-template <typename... Args>
-std::string Format(const char* format, Args... args) {
-  const int n = std::snprintf(nullptr, 0, format, args...);
-  if (n <= 0) return {};
-  std::string text(static_cast<size_t>(n), '\0');
-  std::snprintf(text.data(), text.size() + 1, format, args...);
-  return text;
-}
 
 double Abs(Complex z) { return std::sqrt(z.real() * z.real() + z.imag() * z.imag()); }
 double Db(double ratio) { return 20.0 * std::log10(ratio); }

@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <limits>
 
+#include "servotune/sdk/text.h"
+
 namespace servotune::peak_filter {
 namespace {
 
@@ -26,10 +28,6 @@ Eigen::ArrayXcd Gather(const Eigen::ArrayXcd& all, const std::vector<int>& index
   Eigen::ArrayXcd out(index.size());
   for (size_t i = 0; i < index.size(); ++i) out[i] = all[index[i]];
   return out;
-}
-
-double Seconds(std::chrono::steady_clock::time_point since) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }
 
 }  // namespace

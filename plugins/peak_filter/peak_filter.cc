@@ -19,6 +19,7 @@
 #include "servotune/sdk/mimo/interaction.h"
 #include "servotune/sdk/mimo/loci.h"
 #include "servotune/sdk/mimo/margins.h"
+#include "servotune/sdk/text.h"
 
 namespace servotune::peak_filter {
 namespace {
@@ -40,15 +41,6 @@ constexpr double kBandUpper = 2.0;
 constexpr double kClearPeakRatio = 2.0;
 
 using Complex = std::complex<double>;
-
-template <typename... Args>
-std::string Format(const char* format, Args... args) {
-  const int n = std::snprintf(nullptr, 0, format, args...);
-  if (n <= 0) return {};
-  std::string text(static_cast<size_t>(n), '\0');
-  std::snprintf(text.data(), text.size() + 1, format, args...);
-  return text;
-}
 
 std::string Number(double v) { return Format("%.17g", v); }
 
