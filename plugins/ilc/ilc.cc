@@ -145,6 +145,27 @@ std::string ParameterUnit(const std::string& input_unit, const std::string& outp
   return unit + "/" + output_unit;
 }
 
+// The constrained update's solver facts; an unusable solution makes the result infeasible.
+void FillSolverSummary(const nlp::Summary& summary, v1::IlcResult* result) {
+  v1::SolverSummary* s = result->mutable_solver();
+  s->set_solver("ipopt");
+  s->set_termination(nlp::TerminationName(summary.termination));
+  s->set_message(summary.message);
+  s->set_iterations(summary.iterations);
+  s->set_objective(summary.objective);
+  s->set_primal_residual(summary.constraint_violation);
+  s->set_dual_residual(summary.dual_infeasibility);
+  s->set_setup_time_s(summary.setup_time_s);
+  s->set_solve_time_s(summary.solve_time_s);
+  s->set_full_report(summary.FullReport());
+  if (!summary.IsSolutionUsable()) {
+    result->set_feasible(false);
+    result->set_explanation("the constrained update (Ipopt) ended " +
+                            std::string(nlp::TerminationName(summary.termination)) + ": " +
+                            summary.message);
+  }
+}
+
 }  // namespace
 
 Status Design(const v1::IlcRequest& request, v1::IlcResult* result) {
@@ -263,9 +284,6 @@ Status Design(const v1::IlcRequest& request, v1::IlcResult* result) {
         return InvalidArgument(Index("limits.max_abs", i), Num(v) + " is not positive");
       options.max_abs_input[i] = v;
     }
-    if (mode == "lifted") {
-      return InvalidArgument("limits", "actuator limits are supported in basis mode only");
-    }
   }
   const bool evaluate_only = !request.has_error();
   Eigen::MatrixXd error;
@@ -294,13 +312,20 @@ Status Design(const v1::IlcRequest& request, v1::IlcResult* result) {
     if (!(std::isfinite(tol) && tol > 0.0 && tol < 1.0)) {
       return InvalidArgument("band_tolerance", Num(tol) + " is not in (0, 1)");
     }
-    auto lifted = UpdateLifted(model, weights, f_j, error, tol);
+    LiftedOptions lifted_options;
+    lifted_options.max_abs_input = options.max_abs_input;
+    auto lifted = UpdateLifted(model, weights, f_j, error, tol, lifted_options);
     if (!lifted.ok()) return lifted.status();
     WriteMatrix(lifted->feedforward, result->mutable_feedforward());
     WriteMatrix(lifted->predicted_error, result->mutable_predicted_error());
     result->set_convergence_value(lifted->convergence_value);
     result->set_monotonic(lifted->convergence_value < 1.0);
     result->set_feasible(true);
+    if (lifted->constrained) {
+      FillSolverSummary(lifted->summary, result);
+      report << "actuator limits: box-constrained QP by Ipopt: " << lifted->summary.BriefReport()
+             << "\n";
+    }
     result->set_rank(static_cast<uint32_t>(n * samples));
     for (int o = 0; o < n; ++o) {
       result->add_predicted_error_rms(Rms(lifted->predicted_error.row(o).transpose()));
@@ -363,23 +388,7 @@ Status Design(const v1::IlcRequest& request, v1::IlcResult* result) {
             (idle.empty() ? std::string() : " (zero basis functions: " + idle + ")"));
       }
       if (update->constrained) {
-        v1::SolverSummary* s = result->mutable_solver();
-        s->set_solver("ipopt");
-        s->set_termination(nlp::TerminationName(update->summary.termination));
-        s->set_message(update->summary.message);
-        s->set_iterations(update->summary.iterations);
-        s->set_objective(update->summary.objective);
-        s->set_primal_residual(update->summary.constraint_violation);
-        s->set_dual_residual(update->summary.dual_infeasibility);
-        s->set_setup_time_s(update->summary.setup_time_s);
-        s->set_solve_time_s(update->summary.solve_time_s);
-        s->set_full_report(update->summary.FullReport());
-        if (!update->summary.IsSolutionUsable()) {
-          result->set_feasible(false);
-          result->set_explanation("the constrained update (Ipopt) ended " +
-                                  std::string(nlp::TerminationName(update->summary.termination)) +
-                                  ": " + update->summary.message);
-        }
+        FillSolverSummary(update->summary, result);
         report << "actuator limits: constrained QP by Ipopt: " << update->summary.BriefReport()
                << "\n";
       }

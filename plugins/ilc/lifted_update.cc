@@ -5,6 +5,8 @@
 #include <cmath>
 #include <memory>
 
+#include "servotune/sdk/nlp/solver.h"
+
 namespace servotune::ilc {
 namespace {
 
@@ -22,6 +24,7 @@ class BandedCholesky {
     common_.final_ll = true;
   }
   ~BandedCholesky() {
+    if (matrix_ != nullptr) cholmod_free_sparse(&matrix_, &common_);
     if (factor_ != nullptr) cholmod_free_factor(&factor_, &common_);
     cholmod_finish(&common_);
   }
@@ -66,7 +69,8 @@ class BandedCholesky {
     if (factor_ == nullptr) factor_ = cholmod_analyze(m, &common_);
     const bool analysed = factor_ != nullptr;
     if (analysed) cholmod_factorize(m, factor_, &common_);
-    cholmod_free_sparse(&m, &common_);
+    if (matrix_ != nullptr) cholmod_free_sparse(&matrix_, &common_);
+    matrix_ = m;  // kept for Multiply() and the constrained QP's Hessian
     if (!analysed || common_.status < CHOLMOD_OK) {
       return {StatusCode::kFailed, "CHOLMOD failed (status " + std::to_string(common_.status) + ")",
               field};
@@ -79,6 +83,24 @@ class BandedCholesky {
     }
     return {};
   }
+
+  // M x with the factorised M (upper triangle stored).
+  Eigen::VectorXd Multiply(const Eigen::VectorXd& x) const {
+    const int* start = static_cast<const int*>(matrix_->p);
+    const int* row = static_cast<const int*>(matrix_->i);
+    const double* value = static_cast<const double*>(matrix_->x);
+    Eigen::VectorXd y = Eigen::VectorXd::Zero(x.size());
+    for (Eigen::Index q = 0; q < x.size(); ++q) {
+      for (int at = start[q]; at < start[q + 1]; ++at) {
+        const int p = row[at];
+        y[p] += value[at] * x[q];
+        if (p != q) y[q] += value[at] * x[p];
+      }
+    }
+    return y;
+  }
+  // The stored entries M(p, q), p <= q, column by column: (row p, column q, value).
+  const cholmod_sparse& matrix() const { return *matrix_; }
 
   Eigen::VectorXd Solve(const Eigen::VectorXd& rhs) {
     cholmod_dense b;
@@ -99,13 +121,57 @@ class BandedCholesky {
  private:
   cholmod_common common_;
   cholmod_factor* factor_ = nullptr;
+  cholmod_sparse* matrix_ = nullptr;
 };
+
+// min 1/2 f'M f - r'f subject to |f[k]| <= u_max, by Ipopt in x = f / u_max with the objective
+// scaled to O(1); the Hessian is M's band (lower triangle).
+Eigen::VectorXd SolveBoxQp(const BandedCholesky& m, const Eigen::VectorXd& r, double u_max,
+                           const Eigen::VectorXd& start, const nlp::Options& options,
+                           nlp::Summary* summary) {
+  const cholmod_sparse& a = m.matrix();
+  const Eigen::Index n = r.size();
+  const int* col = static_cast<const int*>(a.p);
+  const int* row = static_cast<const int*>(a.i);
+  const double* value = static_cast<const double*>(a.x);
+  double diagonal_sum = 0.0;
+  for (Eigen::Index q = 0; q < n; ++q) diagonal_sum += value[col[q + 1] - 1];  // rows ascending
+  const double scale = 1.0 / (u_max * u_max * diagonal_sum / n);
+  nlp::Problem problem;
+  problem.num_variables = static_cast<int>(n);
+  problem.variable_lower = -Eigen::VectorXd::Ones(n);
+  problem.variable_upper = Eigen::VectorXd::Ones(n);
+  problem.objective = [&](const Eigen::VectorXd& x, double* f) {
+    *f = scale * (0.5 * u_max * u_max * x.dot(m.Multiply(x)) - u_max * r.dot(x));
+    return true;
+  };
+  problem.gradient = [&](const Eigen::VectorXd& x, Eigen::Ref<Eigen::VectorXd> g) {
+    g = scale * (u_max * u_max * m.Multiply(x) - u_max * r);
+    return true;
+  };
+  for (Eigen::Index q = 0; q < n; ++q) {
+    for (int at = col[q]; at < col[q + 1]; ++at)
+      problem.hessian_pattern.Add(static_cast<int>(q), row[at]);
+  }
+  problem.sparse_hessian = [&](const Eigen::VectorXd&, double sigma, const Eigen::VectorXd&,
+                               Eigen::Ref<Eigen::VectorXd> values) {
+    const double factor = sigma * scale * u_max * u_max;
+    for (int e = 0; e < problem.hessian_pattern.size(); ++e) values[e] = factor * value[e];
+    return true;
+  };
+  nlp::Options o = options;
+  o.adaptive_barrier = true;  // convex
+  nlp::Solution solution;
+  nlp::Solve(o, problem, (start / u_max).cwiseMax(-1.0).cwiseMin(1.0), &solution, summary);
+  return u_max * solution.x;
+}
 
 }  // namespace
 
 StatusOr<LiftedUpdate> UpdateLifted(const std::vector<ProcessSensitivity>& model,
                                     const Weights& weights, const Eigen::MatrixXd& feedforward_j,
-                                    const Eigen::MatrixXd& error_j, double band_tolerance) {
+                                    const Eigen::MatrixXd& error_j, double band_tolerance,
+                                    const LiftedOptions& options) {
   const Eigen::Index samples = error_j.cols();
   LiftedUpdate update;
   update.feedforward.resize(feedforward_j.rows(), samples);
@@ -160,7 +226,18 @@ StatusOr<LiftedUpdate> UpdateLifted(const std::vector<ProcessSensitivity>& model
     const Eigen::VectorXd e_j = error_j.row(i).transpose();
     // (J'W_e J + W_dff) f_j + J'W_e e_j = w_e J'(J f_j + e_j) + w_dff f_j.
     const Eigen::VectorXd rhs = w_e * sg.ApplyTranspose(sg.Apply(f_j) + e_j) + w_dff * f_j;
-    const Eigen::VectorXd f_next = cholesky.Solve(rhs);
+    Eigen::VectorXd f_next = cholesky.Solve(rhs);
+    if (options.max_abs_input.size() > 0 &&
+        f_next.cwiseAbs().maxCoeff() > options.max_abs_input[i]) {
+      // The unconstrained optimum breaks the limit: the box-constrained QP (convex).
+      nlp::Summary summary;
+      const Eigen::VectorXd x =
+          SolveBoxQp(cholesky, rhs, options.max_abs_input[i], f_next, options.solver, &summary);
+      update.constrained = true;
+      if (update.summary.IsSolutionUsable() || update.summary.iterations == 0)
+        update.summary = summary;
+      if (x.size() == samples) f_next = x;
+    }
     update.feedforward.row(i) = f_next.transpose();
     update.predicted_error.row(i) -= sg.Apply(f_next - f_j).transpose();
     if (w_dff > 0.0) {

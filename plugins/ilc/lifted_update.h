@@ -18,6 +18,7 @@
 
 #include "basis_update.h"
 #include "process_sensitivity.h"
+#include "servotune/sdk/nlp/solver.h"
 #include "servotune/sdk/status.h"
 
 namespace servotune::ilc {
@@ -28,6 +29,15 @@ struct LiftedUpdate {
   // The lifted form of (5.38): sigma_max(M^-1 W_dff) = max_i W_dff,i / lambda_min(M_i).
   double convergence_value = 0.0;
   std::vector<int> bandwidth;  // per axis, samples
+  bool constrained = false;    // an axis hit its actuator limit: its update is the box QP
+  nlp::Summary summary;        // of the (first unusable, else last) constrained axis
+};
+
+struct LiftedOptions {
+  // |f_i[k]| <= max_abs_input[i]; empty: none. Where the closed form breaks a limit, that axis
+  // solves min 1/2 f'M f - r'f subject to the box by Ipopt (Hessian: M's band).
+  Eigen::VectorXd max_abs_input;
+  nlp::Options solver;
 };
 
 // band_tolerance when the request gives none: entries of J'J outside the band are below ~1e-8 of
@@ -39,6 +49,7 @@ inline constexpr int kMaxLiftedBandwidth = 4096;
 
 StatusOr<LiftedUpdate> UpdateLifted(const std::vector<ProcessSensitivity>& model,
                                     const Weights& weights, const Eigen::MatrixXd& feedforward_j,
-                                    const Eigen::MatrixXd& error_j, double band_tolerance);
+                                    const Eigen::MatrixXd& error_j, double band_tolerance,
+                                    const LiftedOptions& options = {});
 
 }  // namespace servotune::ilc

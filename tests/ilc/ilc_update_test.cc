@@ -245,6 +245,50 @@ TEST(LiftedUpdate, MatchesTheDenseNormOptimalSolution) {
   EXPECT_NEAR(update->convergence_value, 1.0, 1e-12);
 }
 
+TEST(LiftedUpdate, ActuatorLimitsHoldAtTheBoxConstrainedOptimum) {
+  const std::vector<ProcessSensitivity> model = {Axis(2.0, true)};
+  const int n = 300;
+  Weights w{Eigen::VectorXd::Ones(1),
+            Eigen::VectorXd::Zero(1),
+            Eigen::VectorXd::Constant(1, 1e-8),
+            {},
+            {}};
+  const Eigen::MatrixXd f_j = Eigen::MatrixXd::Zero(1, n);
+  Eigen::MatrixXd e_j(1, n);
+  for (int k = 0; k < n; ++k) e_j(0, k) = 1e-3 * std::sin(0.05 * k) * std::exp(-0.01 * k);
+  auto free = UpdateLifted(model, w, f_j, e_j, 1e-13);
+  ASSERT_TRUE(free.ok());
+  const double limit = 0.5 * free->feedforward.cwiseAbs().maxCoeff();
+  LiftedOptions options;
+  options.max_abs_input = Eigen::VectorXd::Constant(1, limit);
+  auto limited = UpdateLifted(model, w, f_j, e_j, 1e-13, options);
+  ASSERT_TRUE(limited.ok()) << limited.status().ToString();
+  ASSERT_TRUE(limited->constrained);
+  ASSERT_TRUE(limited->summary.IsSolutionUsable()) << limited->summary.FullReport();
+  const Eigen::VectorXd f = limited->feedforward.row(0).transpose();
+  EXPECT_LE(f.cwiseAbs().maxCoeff(), limit * (1 + 1e-6));
+  // KKT of min 1/2 f'M f - r'f, |f| <= limit, with the dense M: the gradient vanishes where f is
+  // inside, and pushes outwards where f sits on a bound.
+  const Eigen::MatrixXd j = Lifted(model[0], n);
+  const Eigen::MatrixXd m = j.transpose() * j + 1e-8 * Eigen::MatrixXd::Identity(n, n);
+  const Eigen::VectorXd r = j.transpose() * e_j.row(0).transpose();
+  const Eigen::VectorXd g = m * f - r;
+  const double tol = 1e-4 * r.cwiseAbs().maxCoeff();
+  int active = 0;
+  for (int k = 0; k < n; ++k) {
+    if (f[k] > limit * (1 - 1e-4)) {
+      EXPECT_LE(g[k], tol) << k;
+      ++active;
+    } else if (f[k] < -limit * (1 - 1e-4)) {
+      EXPECT_GE(g[k], -tol) << k;
+      ++active;
+    } else {
+      EXPECT_NEAR(g[k], 0.0, tol) << k;
+    }
+  }
+  EXPECT_GT(active, 0);
+}
+
 TEST(LiftedUpdate, NeedsARegularisingWeight) {
   const std::vector<ProcessSensitivity> model = {Axis(1.0, true)};
   Weights w{Eigen::VectorXd::Ones(1), Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1), {}, {}};
