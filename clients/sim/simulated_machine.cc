@@ -1,6 +1,7 @@
 #include "simulated_machine.h"
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include "servotune/sdk/lti/filters.h"

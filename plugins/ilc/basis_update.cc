@@ -136,6 +136,12 @@ StatusOr<BasisUpdate> UpdateParameters(const std::vector<ParameterIndex>& parame
     const int i = parameters[first].input;
     Eigen::Index last = first;
     while (last < count && parameters[last].input == i) ++last;
+    for (const auto& group : groups) {
+      if (parameters[group.first].input == i) {
+        return InvalidArgument("parameters", "the parameters of input " + std::to_string(i) +
+                                                 " are not contiguous (use Parameterization)");
+      }
+    }
     groups.emplace_back(first, last);
     std::vector<const double*> columns;
     for (Eigen::Index p = first; p < last; ++p) columns.push_back(psi(p).data());

@@ -135,8 +135,6 @@ double Rms(const Eigen::VectorXd& v) {
   return v.size() ? std::sqrt(v.squaredNorm() / v.size()) : 0.0;
 }
 
-const char* kBasisNames[] = {"position", "velocity", "acceleration", "jerk", "snap"};
-
 std::string ParameterUnit(const std::string& input_unit, const std::string& output_unit,
                           int order) {
   std::string unit = input_unit;
@@ -440,7 +438,6 @@ Status Design(const v1::IlcRequest& request, v1::IlcResult* result) {
            << result->error_rms(o) << "  predicted e_j+1 " << result->predicted_error_rms(o)
            << "\n";
   }
-  (void)kBasisNames;
   for (const std::string& w : result->warnings()) report << "warning: " << w << "\n";
   result->set_report(report.str());
   return {};
