@@ -291,8 +291,8 @@ Status Design(const v1::IlcRequest& request, v1::IlcResult* result) {
     error = *e;
   }
   std::ostringstream report;
-  report << "ilc update (" << mode << " mode), " << n << " axes, N = " << samples
-         << " samples at T_s = " << ts << " s\n";
+  report << "ilc update (" << mode << " mode), " << n << (n == 1 ? " axis" : " axes")
+         << ", N = " << samples << " samples at T_s = " << ts << " s\n";
   for (int o = 0; o < n && !evaluate_only; ++o)
     result->add_error_rms(Rms(error.row(o).transpose()));
 
