@@ -6,16 +6,13 @@
 
 #include "servotune/sdk/lti/filters.h"
 #include "servotune/sdk/lti/state_space.h"
+#include "servotune/sdk/text.h"
 
 namespace servotune::sim {
 namespace {
 
 std::string Index(const std::string& field, int i) { return field + "[" + std::to_string(i) + "]"; }
-std::string Num(double v) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.17g", v);
-  return text;
-}
+std::string Num(double v) { return Format("%.17g", v); }
 
 // The move polynomial p(tau) = 35 tau^4 - 84 tau^5 + 70 tau^6 - 20 tau^7 on [0, 1] (zero velocity,
 // acceleration and jerk at both ends) and its derivatives.

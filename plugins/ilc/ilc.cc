@@ -11,15 +11,13 @@
 #include "differentiator.h"
 #include "lifted_update.h"
 #include "process_sensitivity.h"
+#include "servotune/sdk/text.h"
 
 namespace servotune::ilc {
 namespace {
 
-std::string Num(double v) {
-  std::ostringstream os;
-  os << std::setprecision(17) << v;
-  return os.str();
-}
+// A value in a message, exactly (the round-trip precision).
+std::string Num(double v) { return Format("%.17g", v); }
 
 std::string Index(const std::string& field, int i) { return field + "[" + std::to_string(i) + "]"; }
 
