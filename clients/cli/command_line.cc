@@ -58,8 +58,8 @@ int ExitCode(const Status& status) {
   }
 }
 
-int Fail(const Status& status) {
-  std::cerr << "servotune: " << status.ToString() << "\n";
+int Fail(const Status& status, const char* program) {
+  std::cerr << program << ": " << status.ToString() << "\n";
   return ExitCode(status);
 }
 

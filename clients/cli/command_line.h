@@ -28,7 +28,7 @@ StatusOr<CommandLine> ParseCommandLine(int argc, char** argv, int first,
 // DESIGN.md §7: 0 ok, 2 bad input, 3 infeasible/failed design, 4 no server / timeout.
 int ExitCode(const Status& status);
 
-// Prints "servotune: <status>" to stderr and returns ExitCode(status).
-int Fail(const Status& status);
+// Prints "<program>: <status>" to stderr and returns ExitCode(status).
+int Fail(const Status& status, const char* program = "servotune");
 
 }  // namespace servotune::cli

@@ -6,5 +6,5 @@ target_link_libraries(servotune_sim PUBLIC servotune_sdk)
 
 add_executable(servotune-sim main.cc)
 target_compile_options(servotune-sim PRIVATE ${SERVOTUNE_WARNINGS})
-target_link_libraries(servotune-sim PRIVATE servotune_sim servotune_bus)
+target_link_libraries(servotune-sim PRIVATE servotune_sim servotune_command_line servotune_bus)
 set_target_properties(servotune-sim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

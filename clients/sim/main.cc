@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "bus/design_client.h"
+#include "command_line.h"
 #include "ilc_trials.h"
 #include "servotune/sdk/json.h"
 #include "servotune/sdk/plugin_loader.h"
@@ -27,25 +28,7 @@
 namespace servotune::sim {
 namespace {
 
-int ExitCode(const Status& s) {
-  switch (s.code()) {
-    case StatusCode::kOk:
-      return 0;
-    case StatusCode::kInvalidArgument:
-    case StatusCode::kNotFound:
-      return 2;
-    case StatusCode::kUnavailable:
-    case StatusCode::kDeadlineExceeded:
-      return 4;
-    default:
-      return 3;
-  }
-}
-
-int Fail(const Status& s) {
-  std::cerr << "servotune-sim: " << s.ToString() << "\n";
-  return ExitCode(s);
-}
+int Fail(const Status& s) { return cli::Fail(s, "servotune-sim"); }
 
 std::vector<std::string> Split(const std::string& text) {
   std::vector<std::string> parts;
@@ -116,26 +99,18 @@ StatusOr<Designer> ServerDesigner(double timeout_s, std::shared_ptr<bus::DesignC
 }
 
 int RunIlc(int argc, char** argv) {
-  std::map<std::string, std::string> values;
-  std::map<std::string, bool> flags;
-  const std::vector<std::string> valued = {"plant-file", "trials", "structure", "differentiator",
-                                           "mode",       "basis",  "out",       "plugin-dir",
-                                           "timeout-s"};
-  for (int i = 2; i < argc; ++i) {
-    std::string arg = argv[i];
-    if (arg.rfind("--", 0) != 0) return Fail(InvalidArgument(arg, "unexpected argument"));
-    arg = arg.substr(2);
-    if (arg == "local" || arg == "server") {
-      flags[arg] = true;
-      continue;
-    }
-    if (std::find(valued.begin(), valued.end(), arg) == valued.end()) {
-      return Fail(InvalidArgument("--" + arg, "unknown option"));
-    }
-    if (i + 1 >= argc) return Fail(InvalidArgument("--" + arg, "needs a value"));
-    values[arg] = argv[++i];
+  auto cl = cli::ParseCommandLine(argc, argv, 2,
+                                  {"plant-file", "trials", "structure", "differentiator", "mode",
+                                   "basis", "out", "plugin-dir", "timeout-s"},
+                                  {"local", "server"});
+  if (!cl.ok()) return Fail(cl.status());
+  if (!cl->positional.empty()) {
+    return Fail(InvalidArgument(cl->positional[0], "unexpected argument"));
   }
-  if (flags["local"] && flags["server"]) {
+  std::map<std::string, std::string>& values = cl->values;
+  const std::map<std::string, bool> flags = {{"local", cl->Has("local")},
+                                             {"server", cl->Has("server")}};
+  if (flags.at("local") && flags.at("server")) {
     return Fail(InvalidArgument("--local/--server", "give at most one of --local and --server"));
   }
   if (!values.count("plant-file"))
@@ -167,14 +142,15 @@ int RunIlc(int argc, char** argv) {
   std::shared_ptr<plugin::PluginSet> plugins;
   std::shared_ptr<bus::DesignClient> client;
   StatusOr<Designer> designer =
-      flags["server"] ? ServerDesigner(timeout_s, &client)
-                      : LocalDesigner(values.count("plugin-dir") ? values["plugin-dir"]
-                                                                 : plugin::DefaultPluginDirectory(),
-                                      &plugins);
+      flags.at("server")
+          ? ServerDesigner(timeout_s, &client)
+          : LocalDesigner(values.count("plugin-dir") ? values["plugin-dir"]
+                                                     : plugin::DefaultPluginDirectory(),
+                          &plugins);
   if (!designer.ok()) return Fail(designer.status());
   std::cout << "servotune-sim ilc: " << values["plant-file"] << ", " << options.structure
             << " structure, " << options.differentiator << " differentiator, " << options.mode
-            << " mode, " << (flags["server"] ? "through servotuned" : "local plugin") << "\n";
+            << " mode, " << (flags.at("server") ? "through servotuned" : "local plugin") << "\n";
   auto run = RunIlcTrials(*machine, options, *designer, &std::cout);
   if (!run.ok()) return Fail(run.status());
   std::cout << "(5.38) of the last update: " << run->convergence_value() << "; continuous RMS "
