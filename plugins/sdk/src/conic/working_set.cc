@@ -95,6 +95,18 @@ void SolveNativeOnWorkingSet(const Options& options, const Problem& problem, Sol
     summary->num_cones = keep.num_cones;
   };
 
+  // The relaxation's solution as the whole problem's: zero multipliers on the cones left out.
+  const auto TakeRelaxation = [&](const Solution& sub_solution) {
+    *solution = Solution();
+    solution->x = sub_solution.x;
+    solution->objective = sub_solution.objective;
+    solution->z_linear = sub_solution.z_linear;
+    solution->z_cones = Eigen::MatrixXd::Zero(m, 3);
+    for (size_t k = 0; k < set.size(); ++k) {
+      solution->z_cones.row(first[set[k].block] + set[k].row) = sub_solution.z_cones.row(k);
+    }
+  };
+
   for (int round = 1;; ++round) {
     set.clear();
     for (int k = 0; k < m; ++k) {
@@ -119,15 +131,8 @@ void SolveNativeOnWorkingSet(const Options& options, const Problem& problem, Sol
                   static_cast<int>(set.size()), m, TerminationName(round_summary.termination),
                   round_summary.iterations);
     if (round_summary.termination == Termination::kInfeasible) {
-      // The relaxation's certificate, with zero multipliers on the cones left out.
-      *solution = Solution();
-      solution->x = sub_solution.x;
-      solution->objective = sub_solution.objective;
-      solution->z_linear = sub_solution.z_linear;
-      solution->z_cones = Eigen::MatrixXd::Zero(m, 3);
-      for (size_t k = 0; k < set.size(); ++k) {
-        solution->z_cones.row(first[set[k].block] + set[k].row) = sub_solution.z_cones.row(k);
-      }
+      // The relaxation's certificate is one for all cones.
+      TakeRelaxation(sub_solution);
       break;
     }
     if (round_summary.termination != Termination::kConverged) {
@@ -149,14 +154,7 @@ void SolveNativeOnWorkingSet(const Options& options, const Problem& problem, Sol
       if (!in_set[k] && violation[k] > options.feasibility_tolerance) violated.push_back(k);
     }
     if (violated.empty()) {
-      *solution = Solution();
-      solution->x = x;
-      solution->objective = sub_solution.objective;
-      solution->z_linear = sub_solution.z_linear;
-      solution->z_cones = Eigen::MatrixXd::Zero(m, 3);
-      for (size_t k = 0; k < set.size(); ++k) {
-        solution->z_cones.row(first[set[k].block] + set[k].row) = sub_solution.z_cones.row(k);
-      }
+      TakeRelaxation(sub_solution);
       break;
     }
     const size_t take = std::min(violated.size(), static_cast<size_t>(per_round));
