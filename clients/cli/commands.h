@@ -31,7 +31,8 @@ StatusOr<std::string> ReadInputFile(const std::string& path, const std::string& 
 
 // A design result: as JSON to --out and then, if the result has a `report` text, that report to
 // stdout (what a person reads); without --out the JSON goes to stdout. A result whose top-level
-// `bool feasible` is false returns kInfeasible (exit 3) after it is written, with its `explanation`.
+// `bool feasible` is false returns kInfeasible (exit 3) after it is written, with its
+// `explanation`.
 Status WriteResult(const CommandLine& cl, const std::string& message_type,
                    const std::string& bytes);
 

@@ -119,7 +119,7 @@ TEST(Analysis, BundledExampleThroughTheCliMatchesTheLibrary) {
   const std::string out = testing::TempDir() + "analysis_cli_result.json";
   std::filesystem::remove(out);
   ASSERT_EQ(RunCommand(kCli + " analyze --plant " + kExamples + "plant_2x2.json --controller " +
-                kExamples + "controller_2x2.json --out " + out + " > /dev/null"),
+                       kExamples + "controller_2x2.json --out " + out + " > /dev/null"),
             0);
   v1::AnalysisResult from_cli;
   ASSERT_TRUE(ParseJson(Slurp(out), &from_cli).ok());
@@ -135,7 +135,7 @@ TEST(Analysis, BundledExampleThroughTheCliMatchesTheLibrary) {
   // The same request as a design request, in-process.
   const std::string out2 = testing::TempDir() + "analysis_design_result.json";
   ASSERT_EQ(RunCommand(kCli + " design analysis --local --request " + kExamples +
-                "analysis_request.json --out " + out2),
+                       "analysis_request.json --out " + out2),
             0);
   v1::AnalysisResult from_design;
   ASSERT_TRUE(ParseJson(Slurp(out2), &from_design).ok());
@@ -146,7 +146,7 @@ TEST(Analysis, CliExitCodes) {
   EXPECT_EQ(RunCommand(kCli + " analyze --plant /nonexistent.json --controller x 2> /dev/null"), 2);
   EXPECT_EQ(RunCommand(kCli + " analyze --bogus 2> /dev/null"), 2);
   EXPECT_EQ(RunCommand(kCli + " design no_such_plugin --local --request " + kExamples +
-                "analysis_request.json 2> /dev/null"),
+                       "analysis_request.json 2> /dev/null"),
             2);
 }
 

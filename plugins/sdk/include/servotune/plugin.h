@@ -1,7 +1,7 @@
-/* The plugin ABI (DESIGN.md §1, issue 3). A plugin is a shared library that exports one C entry point,
- * servotune_plugin_v1(), returning its descriptor. Everything that crosses the boundary is plain C:
- * request and result are protobuf bytes, errors are a code (servotune.v1.Status.Code), a message and a
- * field path. Nothing is thrown across it. */
+/* The plugin ABI (DESIGN.md §1, issue 3). A plugin is a shared library that exports one C entry
+ * point, servotune_plugin_v1(), returning its descriptor. Everything that crosses the boundary is
+ * plain C: request and result are protobuf bytes, errors are a code (servotune.v1.Status.Code), a
+ * message and a field path. Nothing is thrown across it. */
 #ifndef SERVOTUNE_PLUGIN_H_
 #define SERVOTUNE_PLUGIN_H_
 
@@ -30,8 +30,8 @@ typedef struct servotune_cancel_token {
 } servotune_cancel_token;
 
 /* Filled by run(). On success code = 0 and result/result_size hold the serialized result message.
- * On failure code != 0 and message/field say why. All buffers are allocated by the plugin and released
- * by the host through the descriptor's release_output(). */
+ * On failure code != 0 and message/field say why. All buffers are allocated by the plugin and
+ * released by the host through the descriptor's release_output(). */
 typedef struct servotune_run_output {
   int32_t code;
   uint8_t* result;

@@ -2,9 +2,9 @@
 //   linear inequalities   G x <= h
 //   modulus cones         |a_j + A_j x| <= b_j + g_j' x,   a_j complex, A_j a complex 1 x n row,
 // i.e. 3-dimensional second-order cones (b + g'x, Re(a + A x), Im(a + A x)) in Q^3.
-// Built once by a plugin, handed to conic::Solve (solver.h). Cones are added in blocks (one block per
-// constraint family, e.g. "performance" over all grid points), stored column-major, so building a
-// problem with 10^6 cones costs a handful of allocations.
+// Built once by a plugin, handed to conic::Solve (solver.h). Cones are added in blocks (one block
+// per constraint family, e.g. "performance" over all grid points), stored column-major, so building
+// a problem with 10^6 cones costs a handful of allocations.
 #pragma once
 
 #include <Eigen/Dense>
@@ -15,19 +15,19 @@ namespace servotune::conic {
 
 // m cones |a_j + A.row(j) x| <= b_j + g.row(j) x, j = 0..m-1.
 struct ConeBlock {
-  std::string name;     // the constraint family, for reports ("performance", "circle", ...)
-  Eigen::VectorXcd a;   // m
-  Eigen::MatrixXcd A;   // m x n
-  Eigen::VectorXd b;    // m
-  Eigen::MatrixXd g;    // m x n (may be all zero)
+  std::string name;    // the constraint family, for reports ("performance", "circle", ...)
+  Eigen::VectorXcd a;  // m
+  Eigen::MatrixXcd A;  // m x n
+  Eigen::VectorXd b;   // m
+  Eigen::MatrixXd g;   // m x n (may be all zero)
   int size() const { return static_cast<int>(a.size()); }
 };
 
 // m rows G x <= h.
 struct LinearBlock {
   std::string name;
-  Eigen::MatrixXd G;    // m x n
-  Eigen::VectorXd h;    // m
+  Eigen::MatrixXd G;  // m x n
+  Eigen::VectorXd h;  // m
   int size() const { return static_cast<int>(h.size()); }
 };
 
@@ -43,7 +43,8 @@ class Problem {
   int num_cones() const;   // total cones over blocks
 
   void SetObjective(const Eigen::VectorXd& c);  // minimise c'x
-  // Returns the block index. Sizes are checked (std::invalid_argument names the block and the size).
+  // Returns the block index. Sizes are checked (std::invalid_argument names the block and the
+  // size).
   int AddLinear(std::string name, Eigen::MatrixXd G, Eigen::VectorXd h);
   int AddCones(std::string name, Eigen::VectorXcd a, Eigen::MatrixXcd A, Eigen::VectorXd b,
                Eigen::MatrixXd g);
