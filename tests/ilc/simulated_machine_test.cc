@@ -5,7 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
+#include <vector>
 
 #include "ilc.h"
 #include "ilc_trials.h"
@@ -185,10 +187,39 @@ TEST(SuspendedBeam, WarnsWhenTheConvergenceValueIsAboveOne) {
 }
 
 // M 4.4 Table 4.1: LPFF with the model parameters (trial 0) and with parameters tuned by the ILC
-// (min |e[k]|_2 with the exact discrete model, 5 trials).
-TEST(Table41, TunedParametersBeatModelParameters) {
-  for (const char* file : {"g2_mass_damper_spring.json", "g4_mass_spring_mass.json"}) {
-    auto machine = SimulatedMachine::Create(ReadPlant(file));
+// (min |e[k]|_2 with the exact discrete model, 5 trials), the degree-7 move of 4 pi rad in 0.15 s.
+// Expected values: tests/ilc/table41_reference.py (numpy/scipy, independent of this code), which
+// also gives MRFF (exact state tracking of the ZOH plant every 2 / 4 samples) as the bound.
+struct Table41Case {
+  const char* file;
+  double model_rms, tuned_rms, mrff_rms;  // rad, the scipy script
+  std::vector<double> tuned_theta;        // argmin |e[k]|_2, the scipy script
+  double thesis_model_rms, thesis_tuned_rms;
+  bool reproduces_thesis;  // G2 does (the reference was identified from it), G4 does not (README)
+};
+
+TEST(Table41, TunedParametersAgainstAnIndependentSimulationAndTheThesis) {
+  const Table41Case cases[] = {
+      {"g2_mass_damper_spring.json",
+       0.18014101,
+       2.2603947e-3,
+       1.815e-3,
+       {3.99962924, 9.01155394e-2, 3.82972457e-4},
+       1.78e-1,
+       2.20e-3,
+       true},
+      {"g4_mass_spring_mass.json",
+       5.1799569e-4,
+       5.1472731e-4,
+       4.394e-4,
+       {3.99999602e-4, 1.98871679e-9},
+       4.14e-3,
+       8.35e-4,
+       false},
+  };
+  for (const Table41Case& c : cases) {
+    SCOPED_TRACE(c.file);
+    auto machine = SimulatedMachine::Create(ReadPlant(c.file));
     ASSERT_TRUE(machine.ok()) << machine.status().ToString();
     TrialOptions options;
     options.trials = 5;
@@ -197,10 +228,28 @@ TEST(Table41, TunedParametersBeatModelParameters) {
     ASSERT_TRUE(run.ok()) << run.status().ToString();
     const double model = run->trials(0).rms_continuous(0);
     const double tuned = run->trials(5).rms_continuous(0);
-    std::printf("Table 4.1 %s: RMS e(t) LPFF model parameters %.4g rad, tuned %.4g rad\n", file,
-                model, tuned);
+    std::printf(
+        "Table 4.1 %s: RMS e(t) LPFF model parameters %.4g rad, tuned %.4g rad (thesis "
+        "%.3g, %.3g; MRFF %.4g)\n",
+        c.file, model, tuned, c.thesis_model_rms, c.thesis_tuned_rms, c.mrff_rms);
+    EXPECT_NEAR(model, c.model_rms, 1e-4 * c.model_rms);
+    EXPECT_NEAR(tuned, c.tuned_rms, 1e-4 * c.tuned_rms);
+    ASSERT_EQ(run->trials(5).theta_size(), static_cast<int>(c.tuned_theta.size()));
+    for (size_t p = 0; p < c.tuned_theta.size(); ++p) {
+      EXPECT_NEAR(run->trials(5).theta(p), c.tuned_theta[p], 1e-6 * std::abs(c.tuned_theta[p]));
+    }
+    // W_ff = W_dff = 0 and the exact model: one Gauss-Newton step reaches the fixed point, (5.38) =
+    // 0.
+    EXPECT_NEAR(run->convergence_value(), 0.0, 1e-12);
+    EXPECT_NEAR(run->trials(1).rms_continuous(0), tuned, 1e-9 * tuned);
     EXPECT_LT(tuned, model);
     EXPECT_LT(run->trials(5).rms_on_sample(0), run->trials(0).rms_on_sample(0));
+    // Tuned LPFF at the level of MRFF (the thesis's claim), within 25 %.
+    EXPECT_LT(tuned, 1.25 * c.mrff_rms);
+    if (c.reproduces_thesis) {
+      EXPECT_NEAR(model / c.thesis_model_rms, 1.0, 0.05);
+      EXPECT_NEAR(tuned / c.thesis_tuned_rms, 1.0, 0.05);
+    }
   }
 }
 
