@@ -560,6 +560,19 @@ Status Design(const v1::ModeShapeRequest& request, v1::ModeShapeResult* result,
     return InvalidArgument("t_y.rows", Format("%d, t_u has %d columns (the decoupled loops)",
                                               static_cast<int>(t_y.rows()), r));
   }
+  // A singular decoupling has no decoupled loops to close: say so here, not as an infeasible
+  // design.
+  for (const auto& [name, m] : {std::pair<const char*, const Eigen::MatrixXd*>{"t_u", &t_u},
+                                std::pair<const char*, const Eigen::MatrixXd*>{"t_y", &t_y}}) {
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(*m);
+    const Eigen::VectorXd& sigma = svd.singularValues();
+    if (sigma.size() == 0 || !(sigma(sigma.size() - 1) > 1e-12 * sigma(0))) {
+      return InvalidArgument(name, Format("is singular (singular values %.3g ... %.3g): the "
+                                          "decoupled loops must be independent",
+                                          sigma.size() ? sigma(0) : 0.0,
+                                          sigma.size() ? sigma(sigma.size() - 1) : 0.0));
+    }
+  }
   if (controller->outputs != r || controller->inputs != r) {
     return InvalidArgument("controller.outputs",
                            Format("%d x %d, the decoupled loop needs %d x %d", controller->outputs,
@@ -744,7 +757,7 @@ Status Design(const v1::ModeShapeRequest& request, v1::ModeShapeResult* result,
       mode->mutable_refinement()->set_termination("skipped");
     }
     StatusOr<NotchSite> site = MakeNotchSite(selected.peak_hz, freq, sample_time_s);
-    if (!site.ok()) return site.status().WithFieldPrefix(Format("modes[%d].notch.", i));
+    if (!site.ok()) return site.status().WithFieldPrefix(Format("modes[%d].notch", i));
     sites.push_back(std::move(*site));
     loop.directions.push_back(estimate.shape);
     estimates.push_back(std::move(estimate));
@@ -830,7 +843,7 @@ Status Design(const v1::ModeShapeRequest& request, v1::ModeShapeResult* result,
   for (int i = 0; i < modes; ++i) {
     Status s = FillNotch(sites[i].frequency_hz, tuned.zeta_num[i], tuned.zeta_den[i], freq,
                          sample_time_s, result->mutable_modes(i)->mutable_notch());
-    if (!s.ok()) return s.WithFieldPrefix(Format("modes[%d].notch.", i));
+    if (!s.ok()) return s.WithFieldPrefix(Format("modes[%d].notch", i));
   }
   for (int j = 0; j < r; ++j) {
     for (int i = 0; i < modes; ++i) {

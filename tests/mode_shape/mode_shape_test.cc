@@ -210,6 +210,27 @@ TEST_F(Beam2x2, ResonanceLeavesTheSecondColumnByMoreThan20Db) {
   }
 }
 
+// The same claim from the fixture's physics, not from the plugin's own metric: the modal term of
+// mode i in H is c_i b_i' g_i(s) with b_i the beam's true input shape, so in H T_in,i it is
+// c_i (b_i' T_in,i) g_i(s): column l carries it with the weight |b_i' T e_l|. Against the largest
+// weight it had in H (max_l |b_i,l|), column 2 of H T_in,i must carry it 20 dB lower.
+TEST_F(Beam2x2, TrueModalTermLeavesTheSecondColumnOfHTByMoreThan20Db) {
+  ASSERT_EQ(result_->modes_size(), 3);
+  for (int i = 0; i < 3; ++i) {
+    const v1::RealMatrix& t = result_->modes(i).transformation();
+    ASSERT_EQ(t.rows(), 2u);
+    ASSERT_EQ(t.cols(), 2u);
+    const Eigen::Matrix2d T =
+        Eigen::Map<const Eigen::Matrix<double, 2, 2, Eigen::RowMajor>>(t.data().data());
+    const Eigen::VectorXd& b = (*truth_)[i].shape;
+    const Eigen::RowVector2d weights = b.transpose() * T;
+    const double removed_db = 20.0 * std::log10(std::abs(weights(1)) / b.cwiseAbs().maxCoeff());
+    EXPECT_LT(removed_db, -20.0) << "mode " << i;
+    // The first column keeps the mode (T_in,i is orthonormal: |b' T e_1| = cos of the angle error).
+    EXPECT_GT(std::abs(weights(0)), 0.999) << "mode " << i;
+  }
+}
+
 TEST_F(Beam2x2, DirectionalNotchesMeetTheCircleAndNoNotchesDoNot) {
   ASSERT_TRUE(status_->ok());
   EXPECT_LT(result_->loci_distance_before(), 0.5);
@@ -413,6 +434,16 @@ TEST(ModeShapeInput, BadInputIsRejectedNamingTheField) {
          r->mutable_t_u()->set_cols(4);
        },
        "t_u.rows"},
+      {"t_u singular",
+       [](v1::ModeShapeRequest* r) {
+         // [[1, 2], [2, 4]]: two loops driving the actuators in one direction.
+         auto* t = r->mutable_t_u();
+         t->set_rows(2);
+         t->set_cols(2);
+         t->clear_data();
+         for (double v : {1.0, 2.0, 2.0, 4.0}) t->add_data(v);
+       },
+       "t_u"},
       {"mode outside the grid", [](v1::ModeShapeRequest* r) { r->add_mode_frequencies_hz(5000); },
        "mode_frequencies_hz[0]"},
       {"modes not increasing",
