@@ -118,7 +118,11 @@ int RunIlc(int argc, char** argv) {
   v1::IlcSimPlant plant;
   if (Status s = ReadJsonFile(values["plant-file"], &plant); !s.ok()) return Fail(s);
   auto machine = SimulatedMachine::Create(plant);
-  if (!machine.ok()) return Fail(machine.status().WithFieldPrefix(values["plant-file"] + ": "));
+  if (!machine.ok()) {
+    // The file goes into the message, the field path stays the plant's own.
+    const Status& s = machine.status();
+    return Fail(Status(s.code(), s.message() + " (in " + values["plant-file"] + ")", s.field()));
+  }
 
   TrialOptions options;
   if (values.count("trials")) {

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <utility>
 
 #include "servotune/sdk/lti/filters.h"
 #include "servotune/sdk/lti/state_space.h"
@@ -50,7 +51,7 @@ StatusOr<std::optional<lti::BiquadCascade>> FeedbackController(const v1::IlcSimF
   if (k.notch_hz() > 0.0) {
     auto notch = lti::NotchFilter::AtFrequency(k.notch_hz(), k.notch_zeta_num(), k.notch_zeta_den())
                      .Discrete(sample_time_s);
-    if (!notch.ok()) return notch.status().WithFieldPrefix("notch.");
+    if (!notch.ok()) return notch.status().WithFieldPrefix("notch");
     auto series = lti::Series(*controller, *notch);
     if (!series.ok()) return series.status();
     controller = *series;
@@ -76,6 +77,7 @@ StatusOr<SimulatedMachine> SimulatedMachine::Create(const v1::IlcSimPlant& plant
   continuous.B = Eigen::MatrixXd::Zero(2 * nm, nu);
   continuous.C = Eigen::MatrixXd::Zero(ny, 2 * nm);
   continuous.D = Eigen::MatrixXd::Zero(ny, nu);
+  Eigen::MatrixXd c_rate = Eigen::MatrixXd::Zero(ny, 2 * nm);
   for (int i = 0; i < nm; ++i) {
     const v1::IlcSimMode& mode = plant.modes(i);
     const std::string field = Index("modes", i);
@@ -106,6 +108,7 @@ StatusOr<SimulatedMachine> SimulatedMachine::Create(const v1::IlcSimPlant& plant
     for (int y = 0; y < ny; ++y) {
       if (!std::isfinite(mode.c(y))) return InvalidArgument(Index(field + ".c", y), "not finite");
       continuous.C(y, 2 * i) = mode.c(y);
+      c_rate(y, 2 * i + 1) = mode.c(y);
     }
   }
   auto fine = lti::ZohDiscretize(continuous, ts / kFineSteps);
@@ -116,6 +119,7 @@ StatusOr<SimulatedMachine> SimulatedMachine::Create(const v1::IlcSimPlant& plant
   machine.a_fine_ = fine->A;
   machine.b_fine_ = fine->B;
   machine.c_ = fine->C;
+  machine.c_rate_ = std::move(c_rate);
   if (plant.feedback_size() != 0 && plant.feedback_size() != ny) {
     return InvalidArgument("feedback", std::to_string(plant.feedback_size()) + " controllers for " +
                                            std::to_string(ny) + " axes");
@@ -126,7 +130,7 @@ StatusOr<SimulatedMachine> SimulatedMachine::Create(const v1::IlcSimPlant& plant
       continue;
     }
     auto k = FeedbackController(plant.feedback(i), ts);
-    if (!k.ok()) return k.status().WithFieldPrefix(Index("feedback", i) + ".");
+    if (!k.ok()) return k.status().WithFieldPrefix(Index("feedback", i));
     machine.feedback_.push_back(*k);
   }
   const v1::IlcSimReference& ref = plant.reference();
@@ -149,12 +153,33 @@ StatusOr<SimulatedMachine> SimulatedMachine::Create(const v1::IlcSimPlant& plant
       return InvalidArgument(field + ".start_s", Num(move.start_s()) + " is negative");
     }
     if (!std::isfinite(move.distance())) return InvalidArgument(field + ".distance", "not finite");
+    // The trial must see the whole move (and the error settle after it), so it ends in the trial.
+    const double end_s = move.start_s() + move.duration_s();
+    if (end_s > ref.trial_length_s()) {
+      return InvalidArgument(field + ".duration_s",
+                             Num(move.duration_s()) + ": the move starting at " +
+                                 Num(move.start_s()) + " s ends at " + Num(end_s) +
+                                 " s, after reference.trial_length_s " + Num(ref.trial_length_s()) +
+                                 " s");
+    }
   }
   const v1::IlcSimUpdateModel& um = plant.update_model();
   if (um.masses_size() != ny) {
     return InvalidArgument(
         "update_model.masses",
         std::to_string(um.masses_size()) + " masses for " + std::to_string(ny) + " axes");
+  }
+  for (int i = 0; i < ny; ++i) {
+    if (!(std::isfinite(um.masses(i)) && um.masses(i) > 0.0)) {
+      return InvalidArgument(Index("update_model.masses", i),
+                             Num(um.masses(i)) + " is not positive and finite");
+    }
+    for (const auto& [values, field] : {std::pair{&um.dampings(), "update_model.dampings"},
+                                        std::pair{&um.stiffnesses(), "update_model.stiffnesses"}}) {
+      if (!values->empty() && !(std::isfinite((*values)[i]) && (*values)[i] >= 0.0)) {
+        return InvalidArgument(Index(field, i), Num((*values)[i]) + " is negative or not finite");
+      }
+    }
   }
   if (!um.dampings().empty() && um.dampings_size() != ny) {
     return InvalidArgument(
@@ -198,10 +223,13 @@ StatusOr<TrialOutcome> SimulatedMachine::Run(const Eigen::MatrixXd& feedforward)
   }
   TrialOutcome out;
   out.error.resize(ny, n);
+  out.rate_error.resize(ny, n);
   out.continuous_error.resize(ny, static_cast<Eigen::Index>(n) * kFineSteps);
   Eigen::VectorXd x = Eigen::VectorXd::Zero(a_fine_.rows()), next(a_fine_.rows());
   Eigen::VectorXd u(nu), y(ny);
   for (int step = 0; step < n; ++step) {
+    out.rate_error.col(step).noalias() = -c_rate_ * x;
+    for (int i = 0; i < ny; ++i) out.rate_error(i, step) += Reference(i, step * ts, 1);
     y.noalias() = c_ * x;
     u = feedforward.col(step);
     for (int i = 0; i < ny; ++i) {

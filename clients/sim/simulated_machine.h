@@ -26,6 +26,7 @@ inline constexpr int kFineSteps = 8;
 
 struct TrialOutcome {
   Eigen::MatrixXd error;               // e[k] = r(k T_s) - y(k T_s), n_y x N
+  Eigen::MatrixXd rate_error;          // e'[k] = r'(k T_s) - y'(k T_s), n_y x N (the state's rate)
   Eigen::MatrixXd continuous_error;    // e(t) at t = k T_s / 8, n_y x 8N
   std::vector<double> rms_continuous;  // per output
   std::vector<double> rms_on_sample;   // per output
@@ -57,6 +58,7 @@ class SimulatedMachine {
   v1::IlcSimPlant plant_;
   int samples_ = 0;
   Eigen::MatrixXd a_fine_, b_fine_, c_;  // ZOH at T_s / 8
+  Eigen::MatrixXd c_rate_;               // y' = c_rate_ x (the modal velocities)
   std::vector<std::optional<lti::BiquadCascade>> feedback_;
 };
 

@@ -110,7 +110,7 @@ StatusOr<ProcessSensitivity> ReadAxis(const v1::IlcAxisModel& axis, double ts,
                              Num(axis.stiffness()) + " is negative or not finite");
     }
     auto rigid = ProcessSensitivity::RigidBody(axis.mass(), axis.damping(), axis.stiffness(), ts);
-    if (!rigid.ok()) return rigid.status().WithFieldPrefix(field + ".");
+    if (!rigid.ok()) return rigid.status().WithFieldPrefix(field);
     plant = *rigid;
   }
   std::optional<lti::BiquadCascade> feedback;
@@ -118,7 +118,7 @@ StatusOr<ProcessSensitivity> ReadAxis(const v1::IlcAxisModel& axis, double ts,
     v1::DiscreteFilter k = axis.feedback();
     if (k.sample_time_s() == 0.0) k.set_sample_time_s(ts);
     auto cascade = lti::FromProto(k);
-    if (!cascade.ok()) return cascade.status().WithFieldPrefix(field + ".feedback.");
+    if (!cascade.ok()) return cascade.status().WithFieldPrefix(field + ".feedback");
     feedback = *cascade;
   }
   return ProcessSensitivity::Create(std::move(plant), std::move(feedback), field);

@@ -364,6 +364,11 @@ TEST(IlcDesign, RejectsBadInputNamingTheField) {
       {[](v1::IlcRequest* r) { r->mutable_weights()->add_feedforward_per_basis(1); },
        "weights.feedforward_per_basis"},
       {[](v1::IlcRequest* r) { r->add_basis("snap"); }, "reference.orders"},
+      // One dot between the axis and the feedback's own field (WithFieldPrefix adds it).
+      {[](v1::IlcRequest* r) {
+         r->mutable_model()->mutable_axes(0)->mutable_feedback()->set_gain(NAN);
+       },
+       "model.axes[0].feedback.gain"},
   };
   for (const Case& c : cases) {
     v1::IlcRequest r = ValidRequest();

@@ -1,12 +1,17 @@
 // The simulated machine with the ilc method in this process: the single-mass example of M 5.3.4,
-// the suspended beam of M 5.5 (20 trials, diagonal vs full structure) and the Table 4.1
-// comparison of M 4.4 (LPFF with model parameters vs parameters tuned by the ILC).
+// monotonic convergence (5.38) on a plant equal to its update model, the suspended beam of M 5.5
+// (20 trials, diagonal vs full structure), the Table 4.1 comparison of M 4.4 (LPFF with model
+// parameters vs parameters tuned by the ILC), and Run against an independent scipy integration.
 #include "simulated_machine.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
+#include <functional>
+#include <optional>
+#include <sstream>
+#include <string>
 #include <vector>
 
 #include "ilc.h"
@@ -58,21 +63,159 @@ TEST(SingleMass, MultirateZohTracksExactlyEveryTwoSamplesAndBeatsBackward) {
     rms_continuous[d] = trial->rms_continuous[0];
     rms_on_sample[d] = trial->rms_on_sample[0];
     if (d == 0) {
-      // State compatibility: position (and velocity) exact at every second sample.
-      double even = 0.0, odd = 0.0;
+      // State compatibility: the whole state, position and velocity, exact at every second
+      // sample (peak r' = 0.44 m/s, so 1e-13 is rounding).
+      double even = 0.0, odd = 0.0, even_rate = 0.0, odd_rate = 0.0;
       for (int k = 0; k < machine->samples(); ++k) {
-        (k % 2 ? odd : even) = std::max(k % 2 ? odd : even, std::abs(trial->error(0, k)));
+        double& e = k % 2 ? odd : even;
+        double& rate = k % 2 ? odd_rate : even_rate;
+        e = std::max(e, std::abs(trial->error(0, k)));
+        rate = std::max(rate, std::abs(trial->rate_error(0, k)));
       }
       EXPECT_LT(even, 1e-13);
+      EXPECT_LT(even_rate, 1e-12);
       EXPECT_GT(odd, 1e-8);  // between them the ZOH input cannot follow r
-      std::printf("single mass, multirate ZOH: max |e[2i]| = %.3g m, max |e[2i+1]| = %.3g m\n",
-                  even, odd);
+      EXPECT_GT(odd_rate, 1e-6);
+      std::printf(
+          "single mass, multirate ZOH: max |e[2i]| = %.3g m, |e'[2i]| = %.3g m/s; "
+          "max |e[2i+1]| = %.3g m, |e'[2i+1]| = %.3g m/s\n",
+          even, even_rate, odd, odd_rate);
     }
   }
   std::printf(
       "single mass: RMS e(t) multirate ZOH %.4g m, backward %.4g m (on-sample %.4g, %.4g)\n",
       rms_continuous[0], rms_continuous[1], rms_on_sample[0], rms_on_sample[1]);
   EXPECT_LT(rms_continuous[0], 0.01 * rms_continuous[1]);
+}
+
+// The beam without its flexible mode, and with a move on R_z as well: the plant is then the two
+// decoupled rigid bodies 1/(2 s^2), 1/(0.2 s^2) under the same feedback, so the diagonal update
+// model SG (ZOH rigid bodies, the same K) equals the simulated plant on the samples, and (5.38)
+// speaks of the iteration that actually runs.
+v1::IlcSimPlant ExactModelPlant(double w_dff) {
+  v1::IlcSimPlant plant = ReadPlant("suspended_beam.json");
+  plant.mutable_modes()->RemoveLast();
+  v1::IlcSimMove* rz = plant.mutable_reference()->add_moves();
+  rz->set_output(1);
+  rz->set_start_s(0.5);
+  rz->set_duration_s(1.0);
+  rz->set_distance(0.005);
+  plant.mutable_feedforward()->mutable_weights()->add_feedforward_change(w_dff);
+  return plant;
+}
+
+v1::IlcSimRun RunExactModel(double w_dff, int trials, std::vector<std::string> basis = {}) {
+  auto machine = SimulatedMachine::Create(ExactModelPlant(w_dff));
+  EXPECT_TRUE(machine.ok()) << machine.status().ToString();
+  TrialOptions options;
+  options.trials = trials;
+  options.structure = "full";
+  options.basis = basis;
+  auto run = RunIlcTrials(*machine, options, InProcess, nullptr);
+  EXPECT_TRUE(run.ok()) << run.status().ToString();
+  return *run;
+}
+
+double Distance(const v1::IlcSimTrial& trial, const v1::IlcSimTrial& to) {
+  double sum = 0.0;
+  for (int p = 0; p < trial.theta_size(); ++p) {
+    sum += (trial.theta(p) - to.theta(p)) * (trial.theta(p) - to.theta(p));
+  }
+  return std::sqrt(sum);
+}
+
+double SquaredOnSample(const v1::IlcSimTrial& trial) {
+  double sum = 0.0;
+  for (double rms : trial.rms_on_sample()) sum += rms * rms;
+  return sum;
+}
+
+// The update that (5.38) describes: theta_{j+1} - theta_inf = T (theta_j - theta_inf) with
+// T = Q - L SG Psi = A^-1 Psi'W_dff Psi (5.37), A = Psi'(SG'W_e SG + W_ff + W_dff)Psi, when the
+// measured e_j is exactly the model's (5.30). sigma_max(T) < 1 makes |theta_j - theta_inf|_2
+// shrink by at least that factor at every trial. And with W_ff = 0, T is similar to the symmetric
+// A^-1/2 Psi'W_dff Psi A^-1/2 = I - A^-1/2 Psi'SG'W_e SG Psi A^-1/2, whose eigenvalues mu lie in
+// [0, 1): each component of e_j - e_inf shrinks by mu, and e_inf (the least-squares residual) is
+// W_e-orthogonal to range(SG Psi), so |e_j|^2_We = |e_inf|^2 + |e_j - e_inf|^2 decreases strictly
+// (this part needs only rho(T) < 1, which always holds, not (5.38)).
+double SquaredContinuous(const v1::IlcSimTrial& trial) {
+  double sum = 0.0;
+  for (double rms : trial.rms_continuous()) sum += rms * rms;
+  return sum;
+}
+
+TEST(ExactModel, ParametersAndErrorDecreaseAtEveryTrialWhenTheConvergenceValueIsBelowOne) {
+  // Velocity and acceleration bases, full structure (8 parameters), W_e = 1, W_ff = 0,
+  // W_dff = 1e-6: (5.38) = 0.498, so learning takes many trials.
+  const std::vector<std::string> basis = {"velocity", "acceleration"};
+  const int trials = 10;
+  // theta_inf, the fixed point: with W_dff = 0 one update from any trial lands on it.
+  const v1::IlcSimTrial theta_inf = RunExactModel(0.0, 1, basis).trials(1);
+  const v1::IlcSimRun run = RunExactModel(1e-6, trials, basis);
+  const double sigma = run.convergence_value();
+  std::printf("exact model, W_dff = 1e-6: (5.38) = %.4g\n", sigma);
+  EXPECT_GT(sigma, 0.3);
+  EXPECT_LT(sigma, 0.8);
+  for (int j = 0; j <= trials; ++j) {
+    const v1::IlcSimTrial& t = run.trials(j);
+    std::printf(
+        "  trial %2d: |theta_j - theta_inf| %.4e, |e_j|^2 on-sample %.6e, RMS e(t) %.4e m "
+        "%.4e rad\n",
+        j, Distance(t, theta_inf), SquaredOnSample(t), t.rms_continuous(0), t.rms_continuous(1));
+  }
+  for (int j = 1; j <= trials; ++j) {
+    SCOPED_TRACE(j);
+    const v1::IlcSimTrial& now = run.trials(j);
+    const v1::IlcSimTrial& before = run.trials(j - 1);
+    // (5.38): the parameter error contracts by at least sigma (1e-6: rounding of theta_inf).
+    EXPECT_LE(Distance(now, theta_inf), sigma * Distance(before, theta_inf) * (1.0 + 1e-6));
+    // The W_e-weighted on-sample error, strictly (W_e = 1 on both outputs: the stacked sum).
+    EXPECT_LT(SquaredOnSample(now), SquaredOnSample(before));
+    // Not guaranteed (between samples) but holds here: the stacked continuous-time error (R_z
+    // alone sits on its intersample ZOH floor, 8.2514e-10 rad, from trial 4 on).
+    EXPECT_LT(SquaredContinuous(now), SquaredContinuous(before));
+  }
+  // Still learning at the end: not a one-step settle.
+  EXPECT_GT(Distance(run.trials(trials), theta_inf), 1e-5 * Distance(run.trials(0), theta_inf));
+}
+
+TEST(ExactModel, WarnsAndLosesTheParameterGuaranteeWhenTheConvergenceValueIsAboveOne) {
+  // Position, velocity, acceleration, snap (16 parameters), W_dff = 1e-7: the raw-coordinate
+  // T is far from normal, (5.38) = sigma_max(T) >> 1 although rho(T) < 1.
+  const v1::IlcSimTrial theta_inf = RunExactModel(0.0, 1).trials(1);
+  const v1::IlcSimRun run = RunExactModel(1e-7, 4);
+  std::printf("exact model, W_dff = 1e-7: (5.38) = %.4g; |theta_j - theta_inf| %.4g -> %.4g\n",
+              run.convergence_value(), Distance(run.trials(0), theta_inf),
+              Distance(run.trials(1), theta_inf));
+  EXPECT_GT(run.convergence_value(), 1.0);
+  // Without (5.38) the parameter error may grow, and does at trial 1 ...
+  EXPECT_GT(Distance(run.trials(1), theta_inf), Distance(run.trials(0), theta_inf));
+  // ... while the weighted error still falls (it needs only rho(T) < 1, see above).
+  for (int j = 1; j <= 4; ++j) {
+    EXPECT_LT(SquaredOnSample(run.trials(j)), SquaredOnSample(run.trials(j - 1)));
+  }
+  // The plugin says so.
+  auto machine = SimulatedMachine::Create(ExactModelPlant(1e-7));
+  ASSERT_TRUE(machine.ok());
+  v1::IlcRequest request = machine->BaseRequest(4);
+  request.set_structure("full");
+  for (const char* b : {"position", "velocity", "acceleration", "snap"}) request.add_basis(b);
+  request.mutable_weights()->add_feedforward_change(1e-7);
+  auto trial = machine->Run(Eigen::MatrixXd::Zero(2, machine->samples()));
+  ASSERT_TRUE(trial.ok());
+  request.mutable_error()->set_rows(2);
+  request.mutable_error()->set_cols(static_cast<uint32_t>(machine->samples()));
+  for (int o = 0; o < 2; ++o) {
+    for (int k = 0; k < machine->samples(); ++k)
+      request.mutable_error()->add_data(trial->error(o, k));
+  }
+  auto result = InProcess(request);
+  ASSERT_TRUE(result.ok());
+  EXPECT_NEAR(result->convergence_value(), run.convergence_value(), 1e-9 * run.convergence_value());
+  EXPECT_FALSE(result->monotonic());
+  bool warned = false;
+  for (const std::string& w : result->warnings()) warned |= w.find("(5.38)") != std::string::npos;
+  EXPECT_TRUE(warned);
 }
 
 struct BeamRuns {
@@ -110,8 +253,11 @@ TEST(SuspendedBeam, FullStructureCompensatesTheInteraction) {
   EXPECT_LE(f.rms_continuous(0), d.rms_continuous(0));
   // Learning worked at all: y from the feedback-only trial 0 down by orders of magnitude.
   EXPECT_LT(f.rms_continuous(0), 1e-3 * runs.full.trials(0).rms_continuous(0));
+  // W_dff = 0: (5.38) = 0, and for the update model one update would reach the fixed point.
+  // The plant is not the model, so trials 1..20 still move a little; that they do so without
+  // any rise is observed here, not guaranteed (see ConvergesWithout... below and ExactModel.*).
   for (const v1::IlcSimRun* run : {&runs.diagonal, &runs.full}) {
-    EXPECT_LT(run->convergence_value(), 1.0);
+    EXPECT_EQ(run->convergence_value(), 0.0);
     EXPECT_TRUE(run->monotonic_rms()) << run->structure();
   }
 }
@@ -134,30 +280,38 @@ v1::IlcSimRun BeamWithChangeWeight(double w_dff) {
   return *run;
 }
 
-TEST(SuspendedBeam, MonotonicWhenTheConvergenceValueIsBelowOne) {
-  // W_dff > 0 makes (5.38) non-zero (slower, more robust learning).
-  const v1::IlcSimRun small = BeamWithChangeWeight(1e-9);
-  EXPECT_GT(small.convergence_value(), 0.0);
-  EXPECT_LT(small.convergence_value(), 1.0);
-  EXPECT_TRUE(small.monotonic_rms());
-  EXPECT_TRUE(small.monotonic_total());
-  // Larger: still < 1, but near the fixed point R_z rises by 0.2 % (trial 2 -> 3): the diagonal
-  // model misses the coupling, so its fixed point is not the true optimum, and (5.38) speaks of
-  // the model. The rise stays far below the learnt reduction.
-  const v1::IlcSimRun larger = BeamWithChangeWeight(1e-8);
-  EXPECT_LT(larger.convergence_value(), 1.0);
+// (5.38) < 1 guarantees monotonic convergence of the iteration (5.37) of the update model, when
+// the measured error is the model's (ExactModel.* above). The beam is not its update model: the
+// flexible mode and the coupling through it are missing from the diagonal rigid-body SG, so the
+// iteration that runs is theta_{j+1} = Q theta_j + L e_j with e_j from the real plant, whose
+// matrix Q - L (SG)_plant Psi (5.37) is not the one (5.38) bounds. Here, W_dff = 1e-8, (5.38) =
+// 0.197 and R_z's RMS does rise once (0.22 %, trial 2 -> 3), as nothing forbids. What holds and
+// is asserted: (5.38) itself, convergence of theta to a fixed point, and the overall decrease.
+TEST(SuspendedBeam, ConvergesWithoutAMonotonicityGuaranteeForTheMismatchedPlant) {
+  const v1::IlcSimRun run = BeamWithChangeWeight(1e-8);
+  EXPECT_GT(run.convergence_value(), 0.1);
+  EXPECT_LT(run.convergence_value(), 0.3);
   double worst_rise = 0.0;
-  for (int j = 1; j < larger.trials_size(); ++j) {
+  int worst_at = 0;
+  for (int j = 1; j < run.trials_size(); ++j) {
     for (int o = 0; o < 2; ++o) {
-      worst_rise = std::max(
-          worst_rise,
-          larger.trials(j).rms_continuous(o) / larger.trials(j - 1).rms_continuous(o) - 1.0);
+      const double rise = run.trials(j).rms_continuous(o) / run.trials(j - 1).rms_continuous(o);
+      if (rise - 1.0 > worst_rise) worst_rise = rise - 1.0, worst_at = j;
     }
   }
-  std::printf("beam, full, W_dff = 1e-8: largest rise of an output's RMS between trials %.3g %%\n",
-              100 * worst_rise);
-  EXPECT_LT(worst_rise, 0.01);
-  EXPECT_LT(larger.trials(20).rms_continuous(1), larger.trials(1).rms_continuous(1));
+  const double first_step = Distance(run.trials(1), run.trials(0));
+  const double last_step = Distance(run.trials(20), run.trials(19));
+  std::printf(
+      "beam, full, W_dff = 1e-8: largest rise of an output's RMS e(t) %.3g %% (into trial %d; "
+      "not asserted); |theta_20 - theta_19| / |theta_1 - theta_0| = %.3g\n",
+      100 * worst_rise, worst_at, last_step / first_step);
+  // theta settles (the plant's iteration contracts, if more slowly than (5.38) says) ...
+  EXPECT_LT(last_step, 1e-6 * first_step);
+  // ... and learning helped: both outputs far below the feedback-only trial 0, R_z below trial 1.
+  for (int o = 0; o < 2; ++o) {
+    EXPECT_LT(run.trials(20).rms_continuous(o), 0.1 * run.trials(0).rms_continuous(o)) << o;
+  }
+  EXPECT_LT(run.trials(20).rms_continuous(1), run.trials(1).rms_continuous(1));
 }
 
 TEST(SuspendedBeam, WarnsWhenTheConvergenceValueIsAboveOne) {
@@ -253,6 +407,82 @@ TEST(Table41, TunedParametersAgainstAnIndependentSimulationAndTheThesis) {
   }
 }
 
+// Run against an independent integration: tests/ilc/modal_plant_reference.py gives a 2x2 plant
+// with a rigid mode per axis and a flexible 7.3 Hz mode coupling both, PD (+ notch) feedback, a
+// move on y and a feedforward sequence; it simulates the ZOH loop with scipy's solve_ivp (DOP853,
+// rtol 1e-12) and prints the plant, u_ff, e[k] and the RMS of e(t) on the T_s / 8 grid.
+struct PythonReference {
+  v1::IlcSimPlant plant;
+  Eigen::MatrixXd feedforward, error;
+  std::vector<double> rms_continuous, rms_on_sample;
+};
+
+std::optional<PythonReference> RunModalPlantReference() {
+  const std::string command = "/usr/bin/python3 " + std::string(SERVOTUNE_SOURCE_DIR) +
+                              "/tests/ilc/modal_plant_reference.py";
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return std::nullopt;
+  std::string text;
+  char buffer[1 << 16];
+  for (size_t got; (got = std::fread(buffer, 1, sizeof buffer, pipe)) > 0;)
+    text.append(buffer, got);
+  if (pclose(pipe) != 0) return std::nullopt;
+  PythonReference ref;
+  std::vector<std::vector<double>> u, e;
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) {
+    std::istringstream in(line);
+    std::string key;
+    in >> key;
+    if (key == "plant") {
+      if (!ParseJson(line.substr(6), &ref.plant).ok()) return std::nullopt;
+      continue;
+    }
+    int row = 0;
+    if (key == "u_ff" || key == "e") in >> row;
+    std::vector<double> values;
+    for (double v; in >> v;) values.push_back(v);
+    if (key == "u_ff") u.push_back(values);
+    if (key == "e") e.push_back(values);
+    if (key == "rms_continuous") ref.rms_continuous = values;
+    if (key == "rms_on_sample") ref.rms_on_sample = values;
+  }
+  if (u.size() != 2 || e.size() != 2 || ref.rms_continuous.size() != 2) return std::nullopt;
+  ref.feedforward.resize(2, static_cast<Eigen::Index>(u[0].size()));
+  ref.error.resize(2, static_cast<Eigen::Index>(e[0].size()));
+  for (int i = 0; i < 2; ++i) {
+    if (u[i].size() != u[0].size() || e[i].size() != u[0].size()) return std::nullopt;
+    ref.feedforward.row(i) = Eigen::Map<const Eigen::RowVectorXd>(u[i].data(), u[i].size());
+    ref.error.row(i) = Eigen::Map<const Eigen::RowVectorXd>(e[i].data(), e[i].size());
+  }
+  return ref;
+}
+
+TEST(SimulatedMachine, RunMatchesAnIndependentIntegrationWithAFlexibleMode) {
+  const std::optional<PythonReference> ref = RunModalPlantReference();
+  ASSERT_TRUE(ref.has_value()) << "tests/ilc/modal_plant_reference.py failed";
+  auto machine = SimulatedMachine::Create(ref->plant);
+  ASSERT_TRUE(machine.ok()) << machine.status().ToString();
+  ASSERT_EQ(machine->samples(), ref->feedforward.cols());
+  auto trial = machine->Run(ref->feedforward);
+  ASSERT_TRUE(trial.ok()) << trial.status().ToString();
+  const double error_scale = ref->error.cwiseAbs().maxCoeff();
+  const double worst = (trial->error - ref->error).cwiseAbs().maxCoeff();
+  std::printf(
+      "modal plant vs solve_ivp: RMS e(t) %.10g m, %.10g rad, relative differences %.2g, %.2g "
+      "(on-sample %.2g, %.2g); max |e[k] - e_ref[k]| = %.3g (of max |e| %.3g)\n",
+      trial->rms_continuous[0], trial->rms_continuous[1],
+      trial->rms_continuous[0] / ref->rms_continuous[0] - 1.0,
+      trial->rms_continuous[1] / ref->rms_continuous[1] - 1.0,
+      trial->rms_on_sample[0] / ref->rms_on_sample[0] - 1.0,
+      trial->rms_on_sample[1] / ref->rms_on_sample[1] - 1.0, worst, error_scale);
+  EXPECT_LT(worst, 1e-9 * error_scale);
+  for (int o = 0; o < 2; ++o) {
+    EXPECT_NEAR(trial->rms_continuous[o], ref->rms_continuous[o], 1e-9 * ref->rms_continuous[o]);
+    EXPECT_NEAR(trial->rms_on_sample[o], ref->rms_on_sample[o], 1e-9 * ref->rms_on_sample[o]);
+  }
+}
+
 TEST(SimulatedMachine, RejectsABadPlantFileNamingTheField) {
   v1::IlcSimPlant plant = ReadPlant("suspended_beam.json");
   plant.mutable_modes(2)->add_b(1.0);
@@ -264,6 +494,41 @@ TEST(SimulatedMachine, RejectsABadPlantFileNamingTheField) {
   machine = SimulatedMachine::Create(plant);
   ASSERT_FALSE(machine.ok());
   EXPECT_EQ(machine.status().field(), "reference.moves[0].output");
+  struct Case {
+    std::function<void(v1::IlcSimPlant*)> edit;
+    std::string field, says;  // the field path and a part of the message
+  };
+  const std::vector<Case> cases = {
+      // 0.25 s + 2.3 s ends after the 2.5 s trial.
+      {[](v1::IlcSimPlant* p) { p->mutable_reference()->mutable_moves(0)->set_duration_s(2.3); },
+       "reference.moves[0].duration_s",
+       "ends at 2.5499999999999998 s, after "
+       "reference.trial_length_s 2.5 s"},
+      {[](v1::IlcSimPlant* p) { p->mutable_reference()->mutable_moves(0)->set_start_s(2.0); },
+       "reference.moves[0].duration_s", "the move starting at 2 s ends at 3 s"},
+      {[](v1::IlcSimPlant* p) { p->mutable_update_model()->mutable_masses()->RemoveLast(); },
+       "update_model.masses", "1 masses for 2 axes"},
+      {[](v1::IlcSimPlant* p) { p->mutable_update_model()->set_masses(1, -0.2); },
+       "update_model.masses[1]", "-0.20000000000000001 is not positive"},
+      {[](v1::IlcSimPlant* p) { p->mutable_update_model()->set_masses(0, NAN); },
+       "update_model.masses[0]", "nan is not positive"},
+      // Nested fields with one dot: the controller's own field after "feedback[0]".
+      {[](v1::IlcSimPlant* p) { p->mutable_feedback(0)->set_derivative_lowpass_hz(100.0); },
+       "feedback[0].derivative_lowpass_hz", ""},
+      {[](v1::IlcSimPlant* p) { p->mutable_feedback(1)->set_notch_hz(100.0); },
+       "feedback[1].notch.", ""},
+  };
+  for (const Case& c : cases) {
+    plant = ReadPlant("suspended_beam.json");
+    c.edit(&plant);
+    machine = SimulatedMachine::Create(plant);
+    ASSERT_FALSE(machine.ok()) << c.field;
+    const Status& s = machine.status();
+    EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+    EXPECT_EQ(s.field().substr(0, c.field.size()), c.field) << s.ToString();
+    EXPECT_EQ(s.field().find(".."), std::string::npos) << s.ToString();
+    EXPECT_NE(s.message().find(c.says), std::string::npos) << s.ToString();
+  }
 }
 
 }  // namespace
