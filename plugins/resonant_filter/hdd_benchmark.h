@@ -19,8 +19,9 @@ struct HddBenchmarkOptions {
   int stride = 1;  // keep every stride-th grid point (1 = the full 1 Hz grid of 25 101 points)
 };
 
-// Reads frf_case<n>.csv of `directory` into a request with the benchmark's T_s and the method's
-// defaults; case names "case <n>". The FRFs leave freq_hz empty (the request's grid).
+// Reads frf_case<n>.csv of `directory` into a request with the benchmark's T_s, spectrum_bin_hz
+// the file's grid spacing (1 Hz: d's DFT bins, also when thinned) and the method's defaults; case
+// names "case <n>". The FRFs leave freq_hz empty (the request's grid).
 StatusOr<v1::ResonantFilterRequest> LoadHddBenchmark(const std::string& directory,
                                                      const HddBenchmarkOptions& options = {});
 

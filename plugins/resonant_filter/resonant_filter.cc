@@ -113,6 +113,7 @@ struct Settings {
   conic::Backend backend = conic::Backend::kNative;
   bool full_grid = false;
   bool omit_spectra = false;
+  double spectrum_bin_hz = 0;  // B of d's DFT; 0 = one grid point per bin
 };
 
 // One 1 x 1 FRF of a case into column `column` of `out`; its grid must be empty or the request's.
@@ -319,6 +320,11 @@ Status ReadRequest(const v1::ResonantFilterRequest& request, LoopData* data, Set
   }
   s.full_grid = request.full_grid();
   s.omit_spectra = request.omit_spectra();
+  if (!(std::isfinite(request.spectrum_bin_hz()) && request.spectrum_bin_hz() >= 0)) {
+    return InvalidArgument("spectrum_bin_hz", Fmt("%g", request.spectrum_bin_hz()) +
+                                                  " is not a non-negative bin width in Hz");
+  }
+  s.spectrum_bin_hz = request.spectrum_bin_hz();
   return {};
 }
 
@@ -599,7 +605,37 @@ class ResonantDesign : public ccp::Convexification {
   int linearisations_ = 0;
 };
 
-double Rms(const ArrayXd& amplitude) { return std::sqrt(amplitude.square().sum() / 2.0); }
+// The weights q_k of RMS^2 = sum_k q_k |x_k|^2 for a one-sided amplitude spectrum x (|x_k| = the
+// amplitude A of the sinusoid in bin k, as the HDD benchmark's d = (2/N) DFT): q_k = n_k / 2 below
+// Nyquist (a sinusoid's RMS is A / sqrt(2)), and q_K = 2 n_K at a point at Nyquist 1/(2 T_s)
+// (that bin is scaled (1/N) DFT, so |x_K| = A with RMS A, and only half of it lies in the band:
+// n_K = 1/2 on a grid of one point per bin gives |x_K|^2). n_k is the number of DFT bins of width
+// B the point stands for: with B = 0 every point is one bin (n_k = 1, 1/2 at Nyquist); else its
+// cell (meeting the neighbours' midway, the outer cells reaching B/2 beyond the first and last
+// point, clipped at Nyquist) over B, the rectangle rule, which gives the same n_k on a grid with
+// spacing B. The grid is above 0 Hz (ReadRequest), so there is no DC bin.
+ArrayXd RmsWeights(const ArrayXd& freq_hz, double bin_hz, double nyquist_hz) {
+  const Index K = freq_hz.size();
+  ArrayXd bins = ArrayXd::Ones(K);
+  const bool last_at_nyquist = std::abs(freq_hz[K - 1] - nyquist_hz) <= 1e-9 * nyquist_hz;
+  if (bin_hz > 0) {
+    ArrayXd lower(K), upper(K);
+    lower[0] = std::max(0.0, freq_hz[0] - bin_hz / 2);
+    lower.tail(K - 1) = (freq_hz.head(K - 1) + freq_hz.tail(K - 1)) / 2;
+    upper.head(K - 1) = lower.tail(K - 1);
+    upper[K - 1] = std::min(nyquist_hz, freq_hz[K - 1] + bin_hz / 2);
+    bins = (upper - lower) / bin_hz;
+  } else if (last_at_nyquist) {
+    bins[K - 1] = 0.5;
+  }
+  ArrayXd weights = bins / 2;
+  if (last_at_nyquist) weights[K - 1] = 2 * bins[K - 1];
+  return weights;
+}
+
+double Rms(const ArrayXd& weights, const ArrayXd& amplitude) {
+  return std::sqrt((weights * amplitude.square()).sum());
+}
 
 }  // namespace
 
@@ -729,6 +765,8 @@ Status Design(const v1::ResonantFilterRequest& request, v1::ResonantFilterResult
   const ArrayXXd error_after = data.d.abs() / abs_w;
   const ArrayXXd stroke_after = (loops.lp * data.d).abs() / abs_w;
   const ArrayXXd phase_deg = (loops.w / w_given).arg().abs() * (180.0 / std::numbers::pi);
+  const ArrayXd rms_weights =
+      RmsWeights(data.freq_hz, settings.spectrum_bin_hz, 0.5 / settings.sample_time_s);
   for (int c = 0; c < C; ++c) {
     v1::ResonantCaseResult* out = result->add_cases();
     out->set_name(data.names[c]);
@@ -736,8 +774,8 @@ Status Design(const v1::ResonantFilterRequest& request, v1::ResonantFilterResult
     Index k_worst;
     out->set_worst_error_after_m(error_after.col(c).maxCoeff(&k_worst));
     out->set_worst_error_after_hz(data.freq_hz[k_worst]);
-    out->set_rms_error_before_m(Rms(error_before.col(c)));
-    out->set_rms_error_after_m(Rms(error_after.col(c)));
+    out->set_rms_error_before_m(Rms(rms_weights, error_before.col(c)));
+    out->set_rms_error_after_m(Rms(rms_weights, error_after.col(c)));
     out->set_stroke_before_m(stroke_before.col(c).maxCoeff());
     out->set_stroke_after_m(stroke_after.col(c).maxCoeff());
     out->set_stroke_limit_m(stroke_limit);
@@ -776,6 +814,11 @@ Status Design(const v1::ResonantFilterRequest& request, v1::ResonantFilterResult
     it->set_working_set_size(e.working_set_size);
     it->set_screening_rounds(e.screening_rounds);
     it->set_solver_termination(conic::TerminationName(e.solver_termination));
+    if (e.x.size() == n) {  // the candidate's terms, for checks of every iterate against (6.14)
+      const VectorXd rho_pzt = design.Rho(e.x, 0), rho_vcm = design.Rho(e.x, 1);
+      it->mutable_rho_pzt()->Assign(rho_pzt.data(), rho_pzt.data() + rho_pzt.size());
+      it->mutable_rho_vcm()->Assign(rho_vcm.data(), rho_vcm.data() + rho_vcm.size());
+    }
   }
   result->set_ccp_report(summary.FullReport());
   // The conic solves over all CCP iterations and screening rounds.

@@ -32,11 +32,29 @@ def cascade_response(discrete, freq_hz, ts):
     return h
 
 
+def rms(amplitude, freq_hz, bin_hz, nyquist_hz):
+    """RMS from a one-sided amplitude spectrum: a sinusoid of amplitude A in a bin below Nyquist has
+    RMS A/sqrt(2); the Nyquist bin (scaled (1/N) DFT) holds A itself, and half of it is in the band.
+    Each point stands for (its cell) / bin_hz bins (cells meeting midway, the outer ones bin_hz / 2
+    wide outside, clipped at Nyquist); bin_hz 0: one bin per point."""
+    at_nyquist = np.isclose(freq_hz, nyquist_hz, rtol=1e-9, atol=0)
+    if bin_hz > 0:
+        edges = np.concatenate(([max(0.0, freq_hz[0] - bin_hz / 2)],
+                                (freq_hz[1:] + freq_hz[:-1]) / 2,
+                                [min(nyquist_hz, freq_hz[-1] + bin_hz / 2)]))
+        bins = np.diff(edges) / bin_hz
+    else:
+        bins = np.where(at_nyquist, 0.5, 1.0)
+    power = np.where(at_nyquist, 2 * amplitude ** 2, amplitude ** 2 / 2)
+    return np.sqrt(np.sum(bins * power))
+
+
 def main(request_path, result_path):
     request = json.load(open(request_path))
     result = json.load(open(result_path))
     freq = np.array(request["freq_hz"], dtype=float)
     ts = request["sample_time_s"]
+    bin_hz = request.get("spectrum_bin_hz", 0.0)
     filters = {f["actuator"]: f for f in result["filters"]}
     fp = cascade_response(filters["pzt"]["filter"]["discrete"], freq, ts)
     fv = cascade_response(filters["vcm"]["filter"]["discrete"], freq, ts)
@@ -50,8 +68,8 @@ def main(request_path, result_path):
         loop = 1 + gp * fp + gv * fv
         bound = min(10 ** (-6 / 20), np.min(np.abs(given)))
         e_before, e_after = np.abs(d / given), np.abs(d / loop)
-        rms_before = np.sqrt(np.sum(e_before ** 2) / 2)
-        rms_after = np.sqrt(np.sum(e_after ** 2) / 2)
+        rms_before = rms(e_before, freq, bin_hz, 0.5 / ts)
+        rms_after = rms(e_after, freq, bin_hz, 0.5 / ts)
         stroke = np.max(np.abs(gp * fp * d / loop))
         margin = np.min(np.abs(loop))
         cos_phase = np.min(np.real(np.conj(given) * loop) / (np.abs(given) * np.abs(loop)))
@@ -70,9 +88,10 @@ def main(request_path, result_path):
         if not rms_after < rms_before:
             failures.append("case %d: RMS of e did not fall" % (i + 1))
         reported = result["cases"][i]
-        if abs(reported["rms_error_after_m"] - rms_after) > 1e-6 * rms_after:
-            failures.append("case %d: reported RMS %.8g, computed %.8g"
-                            % (i + 1, reported["rms_error_after_m"], rms_after))
+        for key, value in (("rms_error_before_m", rms_before), ("rms_error_after_m", rms_after)):
+            if abs(reported[key] - value) > 1e-6 * value:
+                failures.append("case %d: reported %s %.8g, computed %.8g"
+                                % (i + 1, key, reported[key], value))
     if not worst_after < worst_before:
         failures.append("worst |e| did not fall")
     if abs(result["worst_error_after_m"] - worst_after) > 1e-6 * worst_after:

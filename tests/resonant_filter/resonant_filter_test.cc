@@ -89,6 +89,59 @@ ArrayXcd FilterFromTerms(const v1::ResonantActuatorFilter& filter, const ArrayXd
   return response;
 }
 
+// An actuator's filter with the terms of `reference` (frequencies, zeta) and the weights `rho`
+// (rho1, rho2 per term, as in the CCP log).
+v1::ResonantActuatorFilter WithRho(const v1::ResonantActuatorFilter& reference,
+                                   const google::protobuf::RepeatedField<double>& rho) {
+  v1::ResonantActuatorFilter filter = reference;
+  EXPECT_EQ(rho.size(), 2 * filter.terms_size());
+  for (int i = 0; i < filter.terms_size() && 2 * i + 1 < rho.size(); ++i) {
+    filter.mutable_terms(i)->set_rho1(rho[2 * i]);
+    filter.mutable_terms(i)->set_rho2(rho[2 * i + 1]);
+  }
+  return filter;
+}
+
+// (6.14) of filters F_p, F_v over every case of a request, recomputed from the data.
+struct Constraints {
+  double worst_error = 0;  // max_c,k |d / (1 + L)|                        (6.14b)
+  double stroke = 0;       // max_c,k |G_p F_p d / (1 + L)| / y_p,max      (6.14c), <= 1
+  double margin = 1e300;   // min_c min_k |1 + L| / r_c                    (6.14d), >= 1
+  double cos_phase = 1;    // min_c,k cos angle((1 + L) / (1 + G))         (6.4d), >= 0
+};
+Constraints Evaluate614(const v1::ResonantFilterRequest& request, const ArrayXcd& fp,
+                        const ArrayXcd& fv) {
+  double y_max = 0;  // (6.13)
+  for (int c = 0; c < request.cases_size(); ++c) {
+    const CaseData d = Case(request, c);
+    y_max = std::max(y_max, (d.gp * d.d / (1.0 + d.gp + d.gv)).abs().maxCoeff());
+  }
+  Constraints out;
+  for (int c = 0; c < request.cases_size(); ++c) {
+    const CaseData d = Case(request, c);
+    const ArrayXcd one_plus_g = 1.0 + d.gp + d.gv;
+    const ArrayXcd one_plus_l = 1.0 + d.gp * fp + d.gv * fv;
+    const double bound = std::min(std::pow(10.0, -6.0 / 20), one_plus_g.abs().minCoeff());
+    out.worst_error = std::max(out.worst_error, (d.d / one_plus_l).abs().maxCoeff());
+    out.stroke =
+        std::max(out.stroke, ((d.gp * fp * d.d).abs() / one_plus_l.abs()).maxCoeff() / y_max);
+    out.margin = std::min(out.margin, one_plus_l.abs().minCoeff() / bound);
+    out.cos_phase = std::min(
+        out.cos_phase, (one_plus_g.conjugate() * one_plus_l / (one_plus_g.abs() * one_plus_l.abs()))
+                           .real()
+                           .minCoeff());
+  }
+  return out;
+}
+
+// The RMS of e on the benchmark's own grid, each point one 1 Hz DFT bin of the one-sided amplitude
+// spectrum: |e_k|^2 / 2 per bin below Nyquist, |e_K|^2 in the Nyquist bin (its amplitude is the
+// (1/N)-scaled DFT, README of the data).
+double RmsOnBinGrid(const ArrayXd& amplitude) {
+  const Eigen::Index K = amplitude.size();
+  return std::sqrt(amplitude.head(K - 1).square().sum() / 2 + amplitude[K - 1] * amplitude[K - 1]);
+}
+
 // The full benchmark design, once for the suite.
 class HddDesign : public ::testing::Test {
  protected:
@@ -243,8 +296,11 @@ TEST_F(HddDesign, EveryConstraintHoldsAtEveryGridPoint) {
     EXPECT_NEAR(r.worst_error_after_m(), (d.d / one_plus_l).abs().maxCoeff(), 1e-9 * 1e-9);
     EXPECT_NEAR(r.stroke_after_m(), ((d.gp * fp * d.d) / one_plus_l).abs().maxCoeff(), 1e-18);
     EXPECT_LE(r.max_phase_deviation_deg(), 90.0 + 1e-6);
-    const double rms = std::sqrt((d.d / one_plus_l).abs().square().sum() / 2);
+    ASSERT_EQ(f[f.size() - 1], 0.5 / ts);  // the grid ends in the Nyquist bin
+    const double rms = RmsOnBinGrid((d.d / one_plus_l).abs());
     EXPECT_NEAR(r.rms_error_after_m(), rms, 1e-9 * rms);
+    const double rms_before = RmsOnBinGrid((d.d / one_plus_g).abs());
+    EXPECT_NEAR(r.rms_error_before_m(), rms_before, 1e-9 * rms_before);
   }
 }
 
@@ -276,10 +332,112 @@ TEST_F(HddDesign, CcpConvergesMonotonically) {
   EXPECT_NEAR(previous, result().worst_error_after_m(), 1e-12 * previous);
 }
 
+// Every accepted iterate, rebuilt here from the terms the log exports and checked against (6.14)
+// on the full grid (not the plugin's own judgement): feasible, and the worst error non-increasing.
+TEST_F(HddDesign, EveryAcceptedIterateIsFeasibleAndTheWorstErrorNeverRises) {
+  const ArrayXd f = Grid();
+  const double ts = request().sample_time_s();
+  double previous = result().worst_error_before_m();
+  int accepted = 0;
+  const v1::ResonantCcpIteration* last = nullptr;
+  for (const auto& it : result().ccp_log()) {
+    if (!it.accepted()) continue;
+    ++accepted;
+    last = &it;
+    const ArrayXcd fp = FilterFromTerms(WithRho(result().filters(0), it.rho_pzt()), f, ts);
+    const ArrayXcd fv = FilterFromTerms(WithRho(result().filters(1), it.rho_vcm()), f, ts);
+    const Constraints k = Evaluate614(request(), fp, fv);
+    EXPECT_LE(k.worst_error, previous * (1 + 1e-12)) << "iteration " << it.iteration();
+    EXPECT_NEAR(k.worst_error, it.worst_error_m(), 1e-9 * k.worst_error) << it.iteration();
+    EXPECT_LE(k.stroke, 1 + 1e-8) << it.iteration();
+    EXPECT_GE(k.margin, 1 - 1e-8) << it.iteration();
+    EXPECT_GE(k.cos_phase, -1e-8) << it.iteration();
+    std::printf(
+        "iteration %d: worst |e| %.6f nm (recomputed), stroke/y_max %.6f, "
+        "min |1+L|/r_c %.6f\n",
+        it.iteration(), k.worst_error * 1e9, k.stroke, k.margin);
+    previous = k.worst_error;
+  }
+  ASSERT_GE(accepted, 2);
+  // The last accepted iterate is the returned design.
+  for (int i = 0; i < result().filters(0).terms_size(); ++i) {
+    EXPECT_EQ(last->rho_pzt(2 * i), result().filters(0).terms(i).rho1());
+    EXPECT_EQ(last->rho_pzt(2 * i + 1), result().filters(0).terms(i).rho2());
+    EXPECT_EQ(last->rho_vcm(2 * i), result().filters(1).terms(i).rho1());
+    EXPECT_EQ(last->rho_vcm(2 * i + 1), result().filters(1).terms(i).rho2());
+  }
+}
+
+// The RMS of e from the amplitude spectrum on a thinned grid (spectrum_bin_hz 1 Hz: each point
+// stands for `stride` bins) against the same filters on the full 1 Hz grid, computed here, and the
+// given loop's full-grid RMS against the reference figures. d is a line-rich spectrum (RRO lines at
+// multiples of 120 Hz, fan resonances a few Hz wide), so the thinned sum estimates the band's
+// power only on a grid that resolves it and is not commensurate with the RRO lines: stride 7
+// (coprime with 120: every 7th harmonic on the grid, weighted 7) agrees to < 1 % for the given
+// loop; stride 20 holds every harmonic, each counted 20 times (+44 %, printed, not asserted).
+TEST(ResonantFilter, RmsOnAThinnedGridIsTheFullGridRms) {
+  if (!HaveData()) GTEST_SKIP();
+  HddBenchmarkOptions options;
+  options.cases = {2, 4, 9};
+  auto full = LoadHddBenchmark(DataDir(), options);
+  ASSERT_TRUE(full.ok());
+  const ArrayXd f = Eigen::Map<const ArrayXd>(full->freq_hz().data(), full->freq_hz_size());
+  for (const int stride : {7, 20}) {
+    options.stride = stride;
+    auto thinned = LoadHddBenchmark(DataDir(), options);
+    ASSERT_TRUE(thinned.ok());
+    EXPECT_EQ(thinned->spectrum_bin_hz(), 1.0);
+    thinned->set_omit_spectra(true);
+    v1::ResonantFilterResult result;
+    ASSERT_TRUE(Design(*thinned, &result).ok());
+    ASSERT_TRUE(result.feasible()) << result.explanation();
+    const ArrayXcd fp = FilterFromTerms(result.filters(0), f, full->sample_time_s());
+    const ArrayXcd fv = FilterFromTerms(result.filters(1), f, full->sample_time_s());
+    for (int c = 0; c < 3; ++c) {
+      const CaseData d = Case(*full, c);
+      const double before = RmsOnBinGrid((d.d / (1.0 + d.gp + d.gv)).abs());
+      const double after = RmsOnBinGrid((d.d / (1.0 + d.gp * fp + d.gv * fv)).abs());
+      const auto& r = result.cases(c);
+      std::printf(
+          "stride %2d, %s: RMS e before %.4f nm (full grid %.4f, %+.1f %%), after %.4f nm "
+          "(these filters on the full grid %.4f, %+.1f %%)\n",
+          stride, r.name().c_str(), r.rms_error_before_m() * 1e9, before * 1e9,
+          100 * (r.rms_error_before_m() / before - 1), r.rms_error_after_m() * 1e9, after * 1e9,
+          100 * (r.rms_error_after_m() / after - 1));
+      EXPECT_NEAR(before, CaseFigure(options.cases[c], "e_rms_m_from_|S d|_100_25200hz"),
+                  1e-4 * before);
+      if (stride == 7) {
+        EXPECT_NEAR(r.rms_error_before_m(), before, 0.02 * before) << r.name();
+        // A few % lower: the design sees only the thinned points, so it suppresses the
+        // resonance lines there more than between them (measured -3 %).
+        EXPECT_NEAR(r.rms_error_after_m(), after, 0.05 * after) << r.name();
+        EXPECT_LT(r.rms_error_after_m(), after) << r.name();
+      }
+    }
+    if (stride == 7) {
+      // One bin per point (spectrum_bin_hz 0): the plain sum over 1/7 of the bins.
+      thinned->set_spectrum_bin_hz(0);
+      thinned->set_max_iterations(1);
+      v1::ResonantFilterResult per_point;
+      ASSERT_TRUE(Design(*thinned, &per_point).ok());
+      EXPECT_NEAR(per_point.cases(0).rms_error_before_m() / result.cases(0).rms_error_before_m(),
+                  1 / std::sqrt(7.0), 1e-3 / std::sqrt(7.0));
+    }
+  }
+}
+
 // Ipopt costs ~30 ms of CPU an iteration on these subproblems (the native method ~3 ms), so the
 // comparison runs on a thinned grid, one case (4: the one with the smallest given margin) and
 // three filters; the full design with Ipopt is in resonant_filter_bench.
 TEST(ResonantFilter, NativeAndIpoptGiveTheSameDesignOnAThinnedGrid) {
+  // Measured: worst error 6e-10 relative, rho 9e-6, the FRFs 1.1e-5 relative. rho is determined
+  // only to ~1e-5: the designs sit on a near-flat direction of the problem. The two CCP runs agree
+  // to 1e-9 in rho for the first two iterations (trust region active); from the third on their
+  // iterates differ by 1e-6 - 1e-5 in rho while their worst errors differ by < 3e-8 relative (an
+  // interior-point solve to gap 1e-8 fixes the point along such a direction only that well; 7
+  // grid points are active to 1e-7 at the final design, for 13 variables). The FRF difference is
+  // that same direction, so it is compared relative to |F| at every grid point.
+  const double kObjectiveAgreement = 1e-7, kRhoAgreement = 5e-5, kFrfAgreement = 5e-5;
   if (!HaveData()) GTEST_SKIP();
   HddBenchmarkOptions options;
   options.cases = {4};
@@ -297,10 +455,30 @@ TEST(ResonantFilter, NativeAndIpoptGiveTheSameDesignOnAThinnedGrid) {
   ASSERT_TRUE(native.feasible() && ipopt.feasible()) << ipopt.explanation();
   EXPECT_EQ(native.ccp_termination(), "converged");
   EXPECT_EQ(ipopt.ccp_termination(), "converged");
-  // Both stop when an iteration gains less than 0.1 %: the worst errors agree to about that.
-  EXPECT_NEAR(ipopt.worst_error_after_m(), native.worst_error_after_m(),
-              2e-3 * native.worst_error_after_m());
   EXPECT_LT(native.worst_error_after_m(), 0.8 * native.worst_error_before_m());
+  // The designs: the worst error (the objective -gamma = -max|e|_before / max|e|_after), the
+  // filter terms and the filters' FRFs on the grid.
+  EXPECT_NEAR(ipopt.worst_error_after_m(), native.worst_error_after_m(),
+              kObjectiveAgreement * native.worst_error_after_m());
+  const ArrayXd f = Eigen::Map<const ArrayXd>(request->freq_hz().data(), request->freq_hz_size());
+  double rho_difference = 0, frf_difference = 0;
+  for (int a = 0; a < 2; ++a) {
+    for (int i = 0; i < native.filters(a).terms_size(); ++i) {
+      const auto &n = native.filters(a).terms(i), &p = ipopt.filters(a).terms(i);
+      rho_difference = std::max({rho_difference, std::abs(n.rho1() - p.rho1()),
+                                 std::abs(n.rho2() - p.rho2()) / (2 * n.zeta())});
+    }
+    const ArrayXcd fn = FilterFromTerms(native.filters(a), f, request->sample_time_s());
+    const ArrayXcd fi = FilterFromTerms(ipopt.filters(a), f, request->sample_time_s());
+    frf_difference = std::max(frf_difference, ((fn - fi).abs() / fn.abs()).maxCoeff());
+  }
+  std::printf(
+      "native - ipopt: worst |e| %.3e relative, rho %.3e, FRF %.3e relative (max over "
+      "the grid)\n",
+      ipopt.worst_error_after_m() / native.worst_error_after_m() - 1, rho_difference,
+      frf_difference);
+  EXPECT_LT(rho_difference, kRhoAgreement);
+  EXPECT_LT(frf_difference, kFrfAgreement);
 }
 
 // One actuator only, without the phase condition: the other filter stays 1, the bounds that are
@@ -413,6 +591,8 @@ TEST(ResonantFilter, BadInputNamesTheFieldAndTheValue) {
       {"bad actuators", [](auto* r) { r->set_actuators(static_cast<v1::ResonantActuators>(7)); },
        "actuators", "7"},
       {"tolerance 1", [](auto* r) { r->set_tolerance(1); }, "tolerance", "not in [0, 1)"},
+      {"negative bin", [](auto* r) { r->set_spectrum_bin_hz(-1); }, "spectrum_bin_hz",
+       "-1 is not a non-negative bin width"},
       {"zero disturbance",
        [](auto* r) {
          auto* d = r->mutable_cases(0)->mutable_disturbance();

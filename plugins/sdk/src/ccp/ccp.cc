@@ -297,6 +297,7 @@ void Solve(const Options& options, Convexification& problem, Eigen::VectorXd* x,
     entry.model_decrease = c.size() == n ? c.dot(*x - candidate) : 0.0;
     entry.actual_decrease = f - f_new;
     entry.step = ScaledStep(candidate, *x, scale);
+    entry.x = candidate;
     // Accepted: feasible and not worse (monotone), or, from an infeasible point, less violated.
     // "Not worse" allows rounding: a few ulps of f.
     const double roundoff =

@@ -100,6 +100,7 @@ struct IterationLog {
   int working_set_size = 0;  // with screening: final working set; else the grid is not used
   int screening_rounds = 0;
   conic::Termination solver_termination = conic::Termination::kNumericalFailure;
+  Eigen::VectorXd x;  // the candidate (empty when the conic solve gave no usable solution)
 };
 
 struct Summary {
