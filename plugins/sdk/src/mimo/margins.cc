@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
+#include <string>
 
 #include "mimo/check.h"
 #include "servotune/v1/common.pb.h"
@@ -40,6 +42,25 @@ const Crossing* Worst(const std::vector<Crossing>& crossings) {
   for (const Crossing& c : crossings)
     if (worst == nullptr || std::abs(c.margin) < std::abs(worst->margin)) worst = &c;
   return worst;
+}
+
+// A value for advice text, 4 significant digits.
+std::string Rounded(double x) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.4g", x);
+  return buffer;
+}
+
+// The phase crossover with the smallest margin of one sign: sign > 0 the upper gain margins
+// (|L| < 1 there, a gain increase of margin dB reaches -1), sign < 0 the lower ones (|L| > 1,
+// a gain decrease of |margin| dB reaches -1; conditional stability).
+const Crossing* Nearest(const std::vector<Crossing>& crossings, double sign) {
+  const Crossing* nearest = nullptr;
+  for (const Crossing& c : crossings)
+    if (sign * c.margin > 0.0 &&
+        (nearest == nullptr || std::abs(c.margin) < std::abs(nearest->margin)))
+      nearest = &c;
+  return nearest;
 }
 
 }  // namespace
@@ -88,6 +109,14 @@ StatusOr<LoopMargins> SisoMargins(const Eigen::ArrayXd& freq_hz, const Eigen::Ar
     m.gain_margin_db = worst->margin;
     m.phase_crossover_hz = worst->freq_hz;
   }
+  if (const Crossing* upper = Nearest(m.phase_crossings, +1.0)) {
+    m.upper_gain_margin_db = upper->margin;
+    m.upper_phase_crossover_hz = upper->freq_hz;
+  }
+  if (const Crossing* lower = Nearest(m.phase_crossings, -1.0)) {
+    m.lower_gain_margin_db = -lower->margin;
+    m.lower_phase_crossover_hz = lower->freq_hz;
+  }
   if (const Crossing* worst = Worst(m.gain_crossings)) {
     m.phase_margin_deg = worst->margin;
     m.gain_crossover_hz = worst->freq_hz;
@@ -131,12 +160,19 @@ StatusOr<MarginCircle> MarginCircleFrom(double gain_margin_db, double phase_marg
   const double g = std::pow(10.0, gain_margin_db / 20.0);
   const double cos_phi = std::cos(phase_margin_deg / kDegPerRad);
   const double denominator = 2.0 * g * (g * cos_phi - 1.0);
-  if (!(denominator > 0.0))
+  if (!(denominator > 0.0)) {
+    // The circle exists for g_m > 1 / cos(Phi_m): raise g_m above that, or lower Phi_m below
+    // acos(1 / g_m) (a larger g_m only moves -1/g_m towards 0, which needs a larger circle).
+    const double gain_needed_db = -20.0 * std::log10(cos_phi);
+    const double phase_allowed_deg = std::acos(1.0 / g) * kDegPerRad;
     return InvalidArgument("phase_margin_deg",
                            internal::DoubleText(phase_margin_deg) + " deg with " +
                                internal::DoubleText(gain_margin_db) +
                                " dB gives g_m cos(Phi_m) <= 1: no circle meets both margins "
-                               "(7.14-7.15); lower one of them");
+                               "(7.14-7.15); raise gain_margin_db above " +
+                               Rounded(gain_needed_db) + " dB or lower phase_margin_deg below " +
+                               Rounded(phase_allowed_deg) + " deg");
+  }
   MarginCircle circle;
   circle.sigma = (g * g - 1.0) / denominator;                                         // (7.14)
   circle.radius = ((g - 1.0) * (g - 1.0) + 2.0 * g * (1.0 - cos_phi)) / denominator;  // (7.15)

@@ -37,6 +37,14 @@ struct LoopMargins {
   double phase_crossover_hz = 0.0;
   double phase_margin_deg = std::numeric_limits<double>::infinity();
   double gain_crossover_hz = 0.0;  // of the worst phase margin
+  // The same phase crossovers split by the side of -1 they guard, both as positive dB (+inf and
+  // 0 Hz without such a crossing): upper = -20 log10 |L| at the crossover with |L| < 1 closest to
+  // 1 (the gain may rise that much), lower = 20 log10 |L| at the one with |L| > 1 closest to 1
+  // (the gain may fall that much: a finite lower margin means conditional stability).
+  double upper_gain_margin_db = std::numeric_limits<double>::infinity();
+  double upper_phase_crossover_hz = 0.0;
+  double lower_gain_margin_db = std::numeric_limits<double>::infinity();
+  double lower_phase_crossover_hz = 0.0;
   // Modulus margin min_k |1 + L(j w_k)| (on the grid), where, and max|S| = -20 log10 of it [dB].
   double modulus_margin = std::numeric_limits<double>::infinity();
   double modulus_margin_hz = 0.0;
