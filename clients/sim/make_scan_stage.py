@@ -7,12 +7,14 @@ axes in the order (x, y, theta_z, z, theta_x, theta_y) of M §7.2.1:
     P(s) = e^{-s T_d} [ T_y diag(1 / (m_i s^2)) T_u + sum_j c_j b_j^T / (s^2 + 2 zeta_j w_j s + w_j^2) ]
 
   - rigid body: masses / inertias of a large FPD fine stage (m = 280 kg, J_z = 55 kg m^2, ...);
-  - T_u: the thrust distribution's residual coupling (x's force line 11 cm off the centre of mass
+  - T_u: the thrust distribution's residual coupling (x's force line 13 cm off the centre of mass
     puts a torque on theta_z, a tilted actuator a little force on y, ...) and T_y the sensors' Abbe
-    offsets. COUPLING_SCALE sizes it: the interaction index (Perron root of |P_lm / P_mm|, M 7.16)
-    is then about 0.33 at low frequency and around the 25-30 Hz crossovers, rising to 0.4 at 50 Hz,
-    and the x design is limited by the circle and the Gershgorin bands alike (its test checks
-    both are within 1 % of active: the design uses the interaction it is allowed);
+    offsets, both as the geometry gives them (no tuning factor). The interaction index (Perron root
+    of |P_lm / P_mm|, M 7.16) is then about 0.40 from low frequency through the 25-30 Hz
+    crossovers, rising to 0.47 at 50 Hz (the flexible modes). The x design is limited by the
+    generalized Gershgorin condition (7.21) at about 22 Hz, below its crossover: without the band
+    the circle (7.20) would allow a 13-14 % larger alpha, with it the circle keeps ~17 % of margin
+    (tests/peak_filter checks both: the band lowers alpha, and without it the circle is active);
   - flexible modes above 100 Hz with their own input/output shapes; T_d = 300 us (sampling and
     computation of a 5 kHz controller).
 
@@ -50,9 +52,8 @@ DELAY_S = 300e-6
 SAMPLE_TIME_S = 2e-4
 CROSSOVER_HZ = np.array([25.0, 28.0, 30.0, 30.0, 30.0, 30.0])
 
-# Residual thrust-distribution coupling T_u = I + COUPLING_SCALE E_u: E_u[l, m] is the generalised
-# force on axis l per unit command of axis m (lever arms in m for force -> torque, 1/m for torque ->
-# force), the values below before the scale.
+# Residual thrust-distribution coupling T_u = I + E_u: E_u[l, m] is the generalised force on axis l
+# per unit command of axis m (lever arms in m for force -> torque, 1/m for torque -> force).
 E_U = np.zeros((N, N))
 E_U[2, 0] = 0.134  # x force line off the CoM -> theta_z torque [m]
 E_U[5, 0] = 0.108  # x force line above the CoM -> theta_y torque
@@ -67,7 +68,6 @@ E_U[5, 3] = 0.072  # -> theta_y
 E_U[3, 4] = 0.358   # theta_x torque pair imbalance -> z force
 E_U[3, 5] = 0.358
 E_U[0, 5] = 0.448   # theta_y torque -> x force (the tilt actuators push the stage)
-COUPLING_SCALE = 0.805  # see the top of the file
 # Sensor Abbe offsets T_y = I + E_y: x measured at 2 cm above the CoM sees theta_y, etc.
 E_Y = np.zeros((N, N))
 E_Y[0, 5] = 0.02
@@ -87,7 +87,7 @@ NOTCH_HZ = np.array([176.0, 176.0, 176.0, 128.0, 128.0, 128.0])
 
 
 def plant():
-    t_u = np.eye(N) + COUPLING_SCALE * E_U
+    t_u = np.eye(N) + E_U
     t_y = np.eye(N) + E_Y
     p = np.einsum("ij,kj,jl->kil", t_y, 1.0 / (MASS[None, :] * (S**2)[:, None]), t_u)
     for f, zeta, b, c in FLEXIBLE_MODES:

@@ -218,8 +218,9 @@ void AlphaFeasibility::Linearise(const Eigen::VectorXd& x_k) {
 
 double AlphaFeasibility::LinearRowsViolation(const Eigen::VectorXd& x) const {
   const double rho = x[0], eta = x[1], s = x[2];
-  // (7.22): beta eta <= rho <= 1, eta >= 0; and the slack's floor.
-  return std::max({0.0, constraints_.beta() * eta - rho, rho - 1.0, -eta, -kSlackFloor - s});
+  // (7.22): beta eta <= rho <= 1, eta >= kEtaMin; and the slack's floor.
+  return std::max(
+      {0.0, constraints_.beta() * eta - rho, rho - 1.0, kEtaMin - eta, -kSlackFloor - s});
 }
 
 double AlphaFeasibility::Objective(const Eigen::VectorXd& x) {
@@ -258,9 +259,9 @@ Status AlphaFeasibility::ConvexifyOnPoints(const Eigen::VectorXd& x_k, std::span
   Eigen::MatrixXd G(4, 3);
   G << -1.0, constraints_.beta(), 0.0,  // beta eta - rho <= 0
       1.0, 0.0, 0.0,                    // rho <= 1
-      0.0, -1.0, 0.0,                   // -eta <= 0
+      0.0, -1.0, 0.0,                   // -eta <= -kEtaMin
       0.0, 0.0, -1.0;                   // -s <= kSlackFloor
-  subproblem->AddLinear("parameters (7.22)", G, Eigen::Vector4d(0.0, 1.0, 0.0, kSlackFloor));
+  subproblem->AddLinear("parameters (7.22)", G, Eigen::Vector4d(0.0, 1.0, -kEtaMin, kSlackFloor));
 
   const auto& families = constraints_.families();
   for (size_t fi = 0; fi < families.size(); ++fi) {

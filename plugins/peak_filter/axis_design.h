@@ -6,7 +6,7 @@
 //   (7.23)  |alpha d F_d|      <= |L0 F_n + F_d|          (performance, 7.19 times |F_d|)
 //   (7.24)  r_m |F_d|          <= |L0 F_n + sigma F_d|    (circle, 7.20)
 //   (7.25)  lambda |L0 F_n|    <= |L0 F_n + F_d|          (generalized Gershgorin bands, 7.21)
-//   (7.22)  0 <= beta eta <= rho <= 1
+//   (7.22)  0 <= beta eta <= rho <= 1, and eta >= kEtaMin
 //
 // at every grid point. F_n and F_d are affine in rho and eta, so every left side is a modulus cone
 // and every right side |u(x)| a convex function of x = (rho, eta): the constraints are
@@ -114,6 +114,10 @@ struct AxisDesign {
 // bent by it.
 inline constexpr double kSlackFloor = 0.02;
 inline constexpr double kFloorBand = 1e-5;
+// The smallest filter damping: (7.22) allows eta = 0, which puts the poles of F_d on the j omega
+// axis (an undamped, marginally stable filter whose gain at w is infinite). 1e-6 keeps them in the
+// open left half-plane while no useful design is near it (eta ~ 1e-2 on the fixtures).
+inline constexpr double kEtaMin = 1e-6;
 
 // The constraint families of (7.23)-(7.25) over the grid, built once per axis: for each family
 // the affine left side and the affine right side u, on the points where the family is imposed.

@@ -222,6 +222,11 @@ Status LoopMarginsProto(const Eigen::ArrayXd& freq_hz, const Eigen::ArrayXcd& lo
   StatusOr<mimo::LoopMargins> margins = mimo::SisoMargins(freq_hz, loop);
   if (!margins.ok()) return margins.status();
   mimo::ToProto(*margins, proto->mutable_siso());
+  proto->set_upper_gain_margin_db(margins->upper_gain_margin_db);
+  proto->set_upper_phase_crossover_hz(margins->upper_phase_crossover_hz);
+  proto->set_lower_gain_margin_db(margins->lower_gain_margin_db);
+  proto->set_lower_phase_crossover_hz(margins->lower_phase_crossover_hz);
+  proto->set_conditionally_stable(std::isfinite(margins->lower_gain_margin_db));
   StatusOr<mimo::GridMinimum> circle_distance = mimo::CircleDistance(freq_hz, loop, circle);
   if (!circle_distance.ok()) return circle_distance.status();
   proto->mutable_siso()->set_circle_distance(circle_distance->value);
@@ -303,9 +308,12 @@ StatusOr<StageData> ReadStageData(const v1::PeakFilterRequest& request) {
       for (int i = 0; i < n; ++i) {
         if (o == i) continue;
         Eigen::Index k = 0;
-        if (controller->entry(o, i).abs().maxCoeff(&k) > 0) {
+        const Eigen::ArrayXcd entry = controller->entry(o, i);
+        if (entry.abs().maxCoeff(&k) > 0) {
+          // Name the part that is non-zero there (the real one when both are).
+          const char* part = entry[k].real() != 0.0 ? "re" : "im";
           return InvalidArgument(
-              Format("controller.re[k=%d][out=%d][in=%d]", static_cast<int>(k), o, i),
+              Format("controller.%s[k=%d][out=%d][in=%d]", part, static_cast<int>(k), o, i),
               "the off-diagonal entry is not zero: the method uses a diagonal controller (7.3); "
               "set allow_offdiagonal_controller to use only its diagonal");
         }
@@ -597,6 +605,10 @@ Status AxisToProto(const v1::PeakFilterRequest& request, const StageData& stage,
 std::string AxisReport(const v1::PeakFilterAxis& a) {
   std::string r = Format("  %-8s f %.4g Hz: ", a.name().c_str(), a.frequency_hz());
   if (!a.feasible()) return r + "INFEASIBLE: " + a.explanation() + "\n";
+  if (std::isinf(a.alpha_infeasible())) {
+    r += Format("alpha at alpha_max %.5g (the bisection never failed): raise alpha_max; ",
+                a.alpha());
+  }
   r += Format(
       "rho %.5g, eta %.5g (peak %+.1f dB), alpha %.5g (initial filter %.5g), |S_ll| at f %.1f "
       "-> %.1f dB, RMS %.4g -> %.4g (%+.1f %%), %.1f ms\n",
@@ -605,13 +617,26 @@ std::string AxisReport(const v1::PeakFilterAxis& a) {
       a.rms_error_after(), 100 * (a.rms_error_after() / a.rms_error_before() - 1),
       1e3 * a.time_s());
   r += Format(
-      "           margins before -> after: GM %.2f -> %.2f dB, PM %.1f -> %.1f deg, modulus "
-      "%.3f -> %.3f, circle %.4f -> %.4f, Gershgorin %.4f -> %.4f\n",
-      a.before().siso().gain_margin_db(), a.after().siso().gain_margin_db(),
+      "           margins before -> after: GM upper %.2f -> %.2f dB, lower %.2f -> %.2f dB, PM "
+      "%.1f -> %.1f deg, modulus %.3f -> %.3f, circle %.4f -> %.4f, Gershgorin %.4f -> %.4f\n",
+      a.before().upper_gain_margin_db(), a.after().upper_gain_margin_db(),
+      a.before().lower_gain_margin_db(), a.after().lower_gain_margin_db(),
       a.before().siso().phase_margin_deg(), a.after().siso().phase_margin_deg(),
       a.before().siso().modulus_margin(), a.after().siso().modulus_margin(),
       a.before().siso().circle_distance(), a.after().siso().circle_distance(),
       a.before().gershgorin_clearance(), a.after().gershgorin_clearance());
+  if (a.after().conditionally_stable()) {
+    // A -180 deg crossing where |L| > 1 (the integrator and the boost below f_c, the peak
+    // filter's phase lag above its frequency): the loop is stable only above a gain.
+    r += Format(
+        "           conditionally stable: a gain reduction of %.2f dB destabilises the loop (-180 "
+        "deg at %.4g Hz with |L| > 1; ",
+        a.after().lower_gain_margin_db(), a.after().lower_phase_crossover_hz());
+    r += a.before().conditionally_stable()
+             ? Format("%.2f dB at %.4g Hz without the filter)\n", a.before().lower_gain_margin_db(),
+                      a.before().lower_phase_crossover_hz())
+             : std::string("made by the filter, not conditionally stable without it)\n");
+  }
   std::string failing;
   for (const v1::ConstraintCheck& c : a.initial_checks()) {
     if (c.worst_margin() < 0) {
@@ -651,7 +676,7 @@ Status DesignPeakFilters(const v1::PeakFilterRequest& request, v1::PeakFilterRes
   if (Status s = CheckNyquist(cfg.sample_time_s, f); !s.ok()) return s;
   StatusOr<mimo::MarginCircle> circle =
       mimo::MarginCircleFrom(cfg.gain_margin_db, cfg.phase_margin_deg);
-  if (!circle.ok()) return circle.status().WithFieldPrefix("gain_margin_db");
+  if (!circle.ok()) return circle.status();
   StatusOr<AxisSelection> selection = SelectAxes(request, stage);
   if (!selection.ok()) return selection.status();
   const std::vector<int>& axes = selection->axes;

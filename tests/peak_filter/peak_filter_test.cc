@@ -133,7 +133,7 @@ struct Checked {
 // (7.19)-(7.22) at every grid point for the returned alpha, recomputed from the request.
 Checked CheckAxis(const v1::PeakFilterRequest& request, const Stage& s,
                   const v1::PeakFilterAxis& axis, double gm_db = 4, double pm_deg = 20,
-                  double beta = 2) {
+                  double beta = 2, double band_lower = 0.5, double band_upper = 2) {
   Checked out;
   const int l = static_cast<int>(axis.axis());
   const double T = request.sample_time_s();
@@ -168,7 +168,7 @@ Checked CheckAxis(const v1::PeakFilterRequest& request, const Stage& s,
     // (7.20).
     EXPECT_GE(std::abs(L + sigma), r_m * (1 - 1e-9)) << axis.name() << " k " << k;
     out.circle_activity = std::min(out.circle_activity, 1 - r_m / std::abs(L + sigma));
-    if (s.f[k] >= fc / 2 && s.f[k] < 2 * fc) {
+    if (s.f[k] >= band_lower * fc && s.f[k] < band_upper * fc) {
       const double lambda = PerronRoot(s.P[k]);
       // (7.21) with (7.17): lambda |L| <= |1 + L|.
       EXPECT_LE(lambda * std::abs(L), std::abs(1.0 + L) * (1 + 1e-9)) << axis.name() << " k " << k;
@@ -211,6 +211,51 @@ ClosedLoops Close(const v1::PeakFilterRequest& request, const Stage& s,
     c.loci_after = std::min(c.loci_after, (lambda.array() + 1.0).abs().minCoeff());
   }
   return c;
+}
+
+// The line of `report` for axis `name` ("  <name padded to 8> f ...").
+std::string ReportLine(const std::string& report, const std::string& name) {
+  std::string head = "  " + name;
+  head.resize(std::max<size_t>(head.size(), 10), ' ');
+  head += " f ";
+  const size_t at = report.find(head);
+  if (at == std::string::npos) return "";
+  return report.substr(at, report.find('\n', at) - at);
+}
+
+// The line of axis `name` and the indented lines below it.
+std::string ReportBlock(const std::string& report, const std::string& name) {
+  const std::string line = ReportLine(report, name);
+  size_t at = report.find(line), end = at + line.size();
+  if (line.empty() || at == std::string::npos) return "";
+  while (end + 12 < report.size() && report.compare(end, 12, "\n           ") == 0)
+    end = report.find('\n', end + 1);
+  return report.substr(at, end - at);
+}
+
+// The gain margins of a SISO loop on either side of -1, found on the grid independently of
+// mimo::SisoMargins: where the principal arg L passes -180 deg (a sign change of Im L with Re L
+// < 0), |L| interpolated linearly in the phase angle; upper = min -20 log10|L| over the crossings
+// with |L| < 1, lower = min 20 log10|L| over those with |L| > 1 (+inf without).
+struct SidedMargins {
+  double upper_db = std::numeric_limits<double>::infinity();
+  double lower_db = std::numeric_limits<double>::infinity();
+};
+SidedMargins SidedGainMargins(const Eigen::ArrayXd& f, const Eigen::ArrayXcd& L) {
+  SidedMargins m;
+  for (int k = 0; k + 1 < f.size(); ++k) {
+    const Complex a = L[k], b = L[k + 1];
+    if (a.real() >= 0 || b.real() >= 0 || (a.imag() >= 0) == (b.imag() >= 0)) continue;
+    // The phases about -180 deg on a continuous branch: arg(-L) near 0.
+    const double pa = std::arg(-a), pb = std::arg(-b);
+    const double t = pa / (pa - pb);
+    const double gain_db = 20 * std::log10(std::abs(a)) +
+                           t * (20 * std::log10(std::abs(b)) - 20 * std::log10(std::abs(a)));
+    if (gain_db < 0) m.upper_db = std::min(m.upper_db, -gain_db);
+    if (gain_db > 0) m.lower_db = std::min(m.lower_db, gain_db);
+  }
+  (void)f;
+  return m;
 }
 
 // A small SISO problem of its own: L0 = k (1 + s / w_z) / (s^2 (1 + s / w_p)), |d| a line at
@@ -321,8 +366,9 @@ TEST(PeakFilter, XAxisDesignMeetsTheAcceptance) {
   EXPECT_NEAR(x.alpha_initial_filter(), checked.alpha_initial_fixed,
               1e-9 * checked.alpha_initial_fixed);
   EXPECT_GT(x.alpha(), checked.alpha_initial_fixed);
-  // Not needlessly conservative: the circle and the Gershgorin bands limit the design.
-  EXPECT_LE(checked.circle_activity, 0.01);
+  // Not needlessly conservative: the Gershgorin bands limit the design (within 1 % of active).
+  // The circle does not here: it keeps ~17 % of margin, and limits the design once the band is
+  // removed (TheGershgorinBandLimitsTheXDesign, TheXLoopAloneIsLimitedByTheCircle).
   EXPECT_LE(checked.gershgorin_activity, 0.01);
   // |S_xx| at the peak, from the MIMO closed loops.
   const ClosedLoops loops = Close(request, stage, result);
@@ -394,11 +440,39 @@ TEST(PeakFilter, BruteForceSearchDoesNotBeatTheDesign) {
             << "; design: alpha_ok " << x.alpha() << ", alpha_ng " << x.alpha_infeasible() << "\n";
   EXPECT_GT(best, 0);
   EXPECT_LE(best, x.alpha_infeasible());
+  // And the other direction: the design is not more than the bracket (and the brute-force grid's
+  // own ~1 %) below the best point found.
+  EXPECT_GE(x.alpha(), best / (1.01 * 1.01));
+}
+
+// The generalized Gershgorin condition (7.21) really limits the x design: without the band
+// ([100, 101] f_c lies above the grid) the largest alpha is more than the bisection tolerance
+// higher, and the circle (7.20) is then what limits it (within 1 % of active).
+TEST(PeakFilter, TheGershgorinBandLimitsTheXDesign) {
+  v1::PeakFilterRequest request = Load("peak_filter_request.json");
+  request.set_omit_log(true);
+  v1::PeakFilterResult with_band, without_band;
+  ASSERT_TRUE(peak_filter::DesignPeakFilters(request, &with_band).ok());
+  request.add_gershgorin_band(100);
+  request.add_gershgorin_band(101);
+  ASSERT_TRUE(peak_filter::DesignPeakFilters(request, &without_band).ok());
+  ASSERT_TRUE(with_band.feasible() && without_band.feasible());
+  const v1::PeakFilterAxis &a = with_band.axes(0), &b = without_band.axes(0);
+  EXPECT_EQ(b.max_interaction_index(), 0.0);  // the band is empty
+  const double tolerance = 1.01;
+  EXPECT_LT(a.alpha(), b.alpha() / tolerance);
+  EXPECT_LT(a.alpha_infeasible(), b.alpha());  // the brackets do not even overlap
+  const Stage stage = ReadStage(request);
+  const Checked checked = CheckAxis(request, stage, b, 4, 20, 2, 100, 101);
+  EXPECT_LE(checked.circle_activity, 0.01);
+  std::cout << "x axis without the band: alpha " << b.alpha() << " (with " << a.alpha() << "), rho "
+            << b.rho() << ", eta " << b.eta() << ", circle activity " << checked.circle_activity
+            << "\n";
 }
 
 // The x loop alone (a 1 x 1 request): no interaction, so no Gershgorin constraint; the design is
-// then limited by the circle alone and reaches at least the MIMO design's alpha. A given
-// peak_frequency_hz is used as it is.
+// then limited by the circle alone and reaches a clearly larger alpha than the MIMO design, which
+// the Gershgorin bands limit. A given peak_frequency_hz is used as it is.
 TEST(PeakFilter, TheXLoopAloneIsLimitedByTheCircle) {
   const v1::PeakFilterRequest full = Load("peak_filter_request.json");
   const Stage s = ReadStage(full);
@@ -432,7 +506,7 @@ TEST(PeakFilter, TheXLoopAloneIsLimitedByTheCircle) {
   EXPECT_LE(checked.circle_activity, 0.01);
   v1::PeakFilterResult mimo;
   ASSERT_TRUE(peak_filter::DesignPeakFilters(full, &mimo).ok());
-  EXPECT_GE(x.alpha() * 1.01, mimo.axes(0).alpha());
+  EXPECT_GT(x.alpha(), mimo.axes(0).alpha() * 1.01);
   std::cout << "x loop alone: alpha " << x.alpha() << " (MIMO " << mimo.axes(0).alpha() << "), rho "
             << x.rho() << ", eta " << x.eta() << "\n";
 }
@@ -489,7 +563,40 @@ TEST(PeakFilter, AllSixAxesAtOnce) {
   for (const auto& axis : result.axes()) {
     EXPECT_TRUE(axis.feasible()) << axis.name() << ": " << axis.explanation();
     CheckAxis(request, stage, axis);
-    EXPECT_GT(axis.alpha(), axis.alpha_initial_filter()) << axis.name();
+    // The initial filter held fixed is never beyond the bracket [alpha_ok, alpha_ng].
+    EXPECT_GT(axis.alpha_infeasible(), axis.alpha_initial_filter()) << axis.name();
+    // alpha_max held: the axis' report line says so.
+    const std::string line = ReportLine(result.report(), axis.name());
+    EXPECT_EQ(std::isinf(axis.alpha_infeasible()),
+              line.find("alpha at alpha_max") != std::string::npos)
+        << line;
+    if (std::isinf(axis.alpha_infeasible())) {
+      EXPECT_EQ(axis.alpha(), 1e7) << axis.name();
+    }
+    // The gain margins on either side of -1, recomputed from L = L0 F (item: a filter that makes
+    // a -180 deg crossing where |L| > 1 gives a finite lower margin, conditional stability).
+    const int l = static_cast<int>(axis.axis());
+    Eigen::ArrayXcd L(stage.K);
+    const Eigen::ArrayXcd F =
+        PeakResponse(axis.frequency_hz(), axis.rho(), axis.eta(), request.sample_time_s(), stage.f);
+    for (int k = 0; k < stage.K; ++k) L[k] = stage.P[k](l, l) * stage.C[k](l, l) * F[k];
+    const SidedMargins sided = SidedGainMargins(stage.f, L);
+    EXPECT_NEAR(axis.after().upper_gain_margin_db(), sided.upper_db, 0.05) << axis.name();
+    if (std::isinf(sided.lower_db)) {
+      EXPECT_TRUE(std::isinf(axis.after().lower_gain_margin_db())) << axis.name();
+    } else {
+      EXPECT_NEAR(axis.after().lower_gain_margin_db(), sided.lower_db, 0.05) << axis.name();
+    }
+    EXPECT_EQ(axis.after().conditionally_stable(), std::isfinite(sided.lower_db)) << axis.name();
+    EXPECT_GT(axis.after().upper_gain_margin_db(), 0) << axis.name();
+    EXPECT_GT(axis.after().lower_gain_margin_db(), 0) << axis.name();
+    EXPECT_EQ(axis.after().conditionally_stable(),
+              ReportBlock(result.report(), axis.name())
+                      .find("conditionally stable: a gain "
+                            "reduction of") != std::string::npos)
+        << axis.name();
+    std::cout << axis.name() << ": GM upper " << sided.upper_db << " dB, lower " << sided.lower_db
+              << " dB\n";
     EXPECT_LT(axis.sensitivity_at_peak_db_after(), axis.sensitivity_at_peak_db_before());
   }
   // The MIMO loop with all six filters, recomputed.
@@ -497,6 +604,42 @@ TEST(PeakFilter, AllSixAxesAtOnce) {
   EXPECT_NEAR(result.loci_distance_after(), loops.loci_after, 1e-9);
   EXPECT_GT(loops.loci_after, 0);
   std::cout << result.report().substr(0, result.report().find("  bisection"));
+
+  // An independent MIMO stability check: the filters add no encirclements of the origin by
+  // det(I + P C F) over det(I + P C). F is stable and minimum phase and ~1 below and above the
+  // grid, so the net change of arg(det(I + P C F) / det(I + P C)) over the grid (1-500 Hz), from
+  // the returned filter FRFs, must be 0 (not a multiple of 2 pi).
+  std::vector<Eigen::ArrayXcd> filters(stage.n, Eigen::ArrayXcd::Ones(stage.K));
+  for (const auto& axis : result.axes()) {
+    const v1::FrequencyResponse& frf = axis.filter().frf();
+    ASSERT_EQ(frf.freq_hz_size(), stage.K) << axis.name();
+    for (int k = 0; k < stage.K; ++k) filters[axis.axis()][k] = Complex(frf.re(k), frf.im(k));
+  }
+  const Eigen::MatrixXcd I = Eigen::MatrixXcd::Identity(stage.n, stage.n);
+  double winding_with = 0, winding_without = 0, largest_step = 0;
+  Complex previous_with, previous_without;
+  for (int k = 0; k < stage.K; ++k) {
+    Eigen::VectorXcd fk(stage.n);
+    for (int l = 0; l < stage.n; ++l) fk[l] = filters[l][k];
+    const Complex with = (I + stage.P[k] * stage.C[k] * fk.asDiagonal()).determinant();
+    const Complex without = (I + stage.P[k] * stage.C[k]).determinant();
+    if (k > 0) {
+      const double step_with = std::arg(with / previous_with);
+      const double step_without = std::arg(without / previous_without);
+      winding_with += step_with;
+      winding_without += step_without;
+      largest_step = std::max({largest_step, std::abs(step_with), std::abs(step_without)});
+    }
+    previous_with = with;
+    previous_without = without;
+  }
+  EXPECT_LT(largest_step, kPi / 2);  // the grid resolves the phase: the unwrapping is unique
+  EXPECT_LT(std::abs(winding_with - winding_without) / (2 * kPi), 0.25)
+      << "with " << winding_with / (2 * kPi) << " turns, without " << winding_without / (2 * kPi);
+  std::cout << "arg det(I + P C F) over the grid: " << winding_with / (2 * kPi)
+            << " turns, det(I + "
+            << "P C): " << winding_without / (2 * kPi) << " turns (largest step " << largest_step
+            << " rad)\n";
 }
 
 std::string Slurp(const std::string& path) {
@@ -615,6 +758,9 @@ TEST(PeakFilter, BadInputIsRejectedNamingTheField) {
        "gershgorin_band"},
       {"phase margin 95", [](v1::PeakFilterRequest* r) { r->set_phase_margin_deg(95); },
        "phase_margin_deg"},
+      {"imaginary off-diagonal controller",
+       [](v1::PeakFilterRequest* r) { r->mutable_controller()->set_im(36 * 3 + 1, 0.5); },
+       "controller.im[k=3][out=0][in=1]"},
       {"alpha_max below alpha_min", [](v1::PeakFilterRequest* r) { r->set_alpha_max(10); },
        "alpha_max"},
       {"sample time too long", [](v1::PeakFilterRequest* r) { r->set_sample_time_s(0.01); },
@@ -628,6 +774,30 @@ TEST(PeakFilter, BadInputIsRejectedNamingTheField) {
     EXPECT_EQ(s.code(), StatusCode::kInvalidArgument) << bad.what << ": " << s.ToString();
     EXPECT_EQ(s.field().rfind(bad.field, 0), 0u) << bad.what << ": " << s.ToString();
   }
+}
+
+// 0.5 dB with 60 deg: g_m cos(Phi_m) < 1, no circle. The error names phase_margin_deg (not a
+// composite path) and gives the advice that works: raise g_m above -20 log10 cos(Phi_m) = 6.02
+// dB or lower Phi_m below acos(1 / g_m) = 19.25 deg (computed here), each of which gives a circle,
+// while lowering g_m does not.
+TEST(PeakFilter, MarginsWithoutACircleGiveAdviceThatWorks) {
+  v1::PeakFilterRequest request = Load("peak_filter_request.json");
+  request.set_gain_margin_db(0.5);
+  request.set_phase_margin_deg(60);
+  v1::PeakFilterResult result;
+  const Status s = peak_filter::DesignPeakFilters(request, &result);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(s.field(), "phase_margin_deg") << s.ToString();
+  const double needed_db = -20 * std::log10(std::cos(60 * kPi / 180));
+  const double allowed_deg = std::acos(std::pow(10, -0.5 / 20)) * 180 / kPi;
+  EXPECT_NEAR(needed_db, 6.0206, 1e-4);
+  EXPECT_NE(s.message().find("raise gain_margin_db above 6.02"), std::string::npos) << s.ToString();
+  EXPECT_NE(s.message().find("lower phase_margin_deg below 19.25"), std::string::npos)
+      << s.ToString() << " (acos(1 / g_m) = " << allowed_deg << " deg)";
+  EXPECT_EQ(s.message().find("lower one of them"), std::string::npos);
+  EXPECT_TRUE(mimo::MarginCircleFrom(needed_db * 1.001, 60).ok());
+  EXPECT_TRUE(mimo::MarginCircleFrom(0.5, allowed_deg * 0.999).ok());
+  EXPECT_FALSE(mimo::MarginCircleFrom(0.25, 60).ok());  // lowering g_m makes it worse
 }
 
 }  // namespace
