@@ -101,7 +101,7 @@ Status Analyze(const v1::AnalysisRequest& request, v1::AnalysisResult* result) {
     return s;
   }
   auto circle = mimo::MarginCircleFrom(gm_db, pm_deg);
-  if (!circle.ok()) return circle.status().WithFieldPrefix("gain_margin_db");
+  if (!circle.ok()) return circle.status();  // names gain_margin_db or phase_margin_deg itself
 
   const int n = p.outputs;
   const bool spectra = !request.omit_spectra();
