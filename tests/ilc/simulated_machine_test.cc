@@ -179,6 +179,26 @@ TEST(ExactModel, ParametersAndErrorDecreaseAtEveryTrialWhenTheConvergenceValueIs
   EXPECT_GT(Distance(run.trials(trials), theta_inf), 1e-5 * Distance(run.trials(0), theta_inf));
 }
 
+// The plugin's first update (full structure, four bases, change weight w_dff) after a trial
+// without feedforward on `plant`.
+StatusOr<v1::IlcResult> FirstUpdateWithChangeWeight(const v1::IlcSimPlant& plant, double w_dff) {
+  auto machine = SimulatedMachine::Create(plant);
+  if (!machine.ok()) return machine.status();
+  v1::IlcRequest request = machine->BaseRequest(4);
+  request.set_structure("full");
+  for (const char* b : {"position", "velocity", "acceleration", "snap"}) request.add_basis(b);
+  request.mutable_weights()->add_feedforward_change(w_dff);
+  auto trial = machine->Run(Eigen::MatrixXd::Zero(2, machine->samples()));
+  if (!trial.ok()) return trial.status();
+  request.mutable_error()->set_rows(2);
+  request.mutable_error()->set_cols(static_cast<uint32_t>(machine->samples()));
+  for (int o = 0; o < 2; ++o) {
+    for (int k = 0; k < machine->samples(); ++k)
+      request.mutable_error()->add_data(trial->error(o, k));
+  }
+  return InProcess(request);
+}
+
 TEST(ExactModel, WarnsAndLosesTheParameterGuaranteeWhenTheConvergenceValueIsAboveOne) {
   // Position, velocity, acceleration, snap (16 parameters), W_dff = 1e-7: the raw-coordinate
   // T is far from normal, (5.38) = sigma_max(T) >> 1 although rho(T) < 1.
@@ -195,21 +215,7 @@ TEST(ExactModel, WarnsAndLosesTheParameterGuaranteeWhenTheConvergenceValueIsAbov
     EXPECT_LT(SquaredOnSample(run.trials(j)), SquaredOnSample(run.trials(j - 1)));
   }
   // The plugin says so.
-  auto machine = SimulatedMachine::Create(ExactModelPlant(1e-7));
-  ASSERT_TRUE(machine.ok());
-  v1::IlcRequest request = machine->BaseRequest(4);
-  request.set_structure("full");
-  for (const char* b : {"position", "velocity", "acceleration", "snap"}) request.add_basis(b);
-  request.mutable_weights()->add_feedforward_change(1e-7);
-  auto trial = machine->Run(Eigen::MatrixXd::Zero(2, machine->samples()));
-  ASSERT_TRUE(trial.ok());
-  request.mutable_error()->set_rows(2);
-  request.mutable_error()->set_cols(static_cast<uint32_t>(machine->samples()));
-  for (int o = 0; o < 2; ++o) {
-    for (int k = 0; k < machine->samples(); ++k)
-      request.mutable_error()->add_data(trial->error(o, k));
-  }
-  auto result = InProcess(request);
+  auto result = FirstUpdateWithChangeWeight(ExactModelPlant(1e-7), 1e-7);
   ASSERT_TRUE(result.ok());
   EXPECT_NEAR(result->convergence_value(), run.convergence_value(), 1e-9 * run.convergence_value());
   EXPECT_FALSE(result->monotonic());
@@ -317,22 +323,7 @@ TEST(SuspendedBeam, ConvergesWithoutAMonotonicityGuaranteeForTheMismatchedPlant)
 TEST(SuspendedBeam, WarnsWhenTheConvergenceValueIsAboveOne) {
   const v1::IlcSimRun run = BeamWithChangeWeight(1e-7);
   EXPECT_GE(run.convergence_value(), 1.0);
-  v1::IlcSimPlant plant = ReadPlant("suspended_beam.json");
-  auto machine = SimulatedMachine::Create(plant);
-  ASSERT_TRUE(machine.ok());
-  v1::IlcRequest request = machine->BaseRequest(4);
-  request.set_structure("full");
-  for (const char* b : {"position", "velocity", "acceleration", "snap"}) request.add_basis(b);
-  request.mutable_weights()->add_feedforward_change(1e-7);
-  auto trial = machine->Run(Eigen::MatrixXd::Zero(2, machine->samples()));
-  ASSERT_TRUE(trial.ok());
-  request.mutable_error()->set_rows(2);
-  request.mutable_error()->set_cols(static_cast<uint32_t>(machine->samples()));
-  for (int o = 0; o < 2; ++o) {
-    for (int k = 0; k < machine->samples(); ++k)
-      request.mutable_error()->add_data(trial->error(o, k));
-  }
-  auto result = InProcess(request);
+  auto result = FirstUpdateWithChangeWeight(ReadPlant("suspended_beam.json"), 1e-7);
   ASSERT_TRUE(result.ok());
   EXPECT_FALSE(result->monotonic());
   bool warned = false;
