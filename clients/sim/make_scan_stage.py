@@ -27,13 +27,30 @@ with a broadband floor, the 5-10 Hz gravity-canceller vibration bump and a coggi
 (x: 6.54 Hz as in M §7.4), e = S d through the full MIMO sensitivity S = (I + P C)^-1; the request
 carries e (error_spectrum). Grid: 1000 log-spaced points 1-500 Hz (M §7.4.2).
 
+The balanced variant: the same stage with the thrust lever arms E_u scaled by
+COUPLING_SCALE_BALANCED, the coupling at which the circle (7.20) and the Gershgorin condition (7.21)
+bound the x design equally. Both bound rho - eta near the crossover, so both can be active only
+where their bounds meet: with a little more coupling the Gershgorin band alone limits alpha (as on
+the geometric stage, scale 1, where the circle keeps ~17 %), with a little less the circle alone. It is a test
+that the design is not needlessly conservative when both constraints matter, not a property of
+the geometric stage. The scale was found by bisection on it with the plugin itself, offline
+(tests/peak_filter/find_balanced_coupling.py: per scale, this script writes the x request with
+--coupling-scale, `servotune design peak_filter --local` designs it, and the circle and Gershgorin
+activities min (right - left) / right of (7.20), (7.21) are recomputed from the returned rho, eta;
+the bisection on the sign of their difference from [0.6, 1.0] ends in [0.80430, 0.80439]: 0.8043,
+where the design reaches alpha 7.844e6, the circle-only value, with both activities at 0.82 %;
+at 0.80 the Gershgorin activity is 1.3 %, at 0.8125 the circle's 1.6 %).
+
 Writes into OUT_DIR (default deploy/examples):
   peak_filter_request.json             x-axis design (the thesis' case), discrete at 5 kHz
   peak_filter_request_all_axes.json    all six axes at once (axes left empty: every clear peak)
   peak_filter_request_infeasible.json  gain margin 12 dB / phase margin 60 deg, which the loops
                                        without a filter already violate
+  peak_filter_request_balanced.json    the x-axis design on the balanced stage (E_u scaled by
+                                       COUPLING_SCALE_BALANCED)
 Run with Debian's python (numpy): /usr/bin/python3 clients/sim/make_scan_stage.py OUT_DIR [which]
-with which = all (default) or x (the x-axis request only).
+with which = all (default) or x (the x-axis request only); with --coupling-scale S instead of
+which, only peak_filter_request_coupling.json: the x-axis request with E_u scaled by S.
 """
 import json
 import os
@@ -68,6 +85,9 @@ E_U[5, 3] = 0.072  # -> theta_y
 E_U[3, 4] = 0.358   # theta_x torque pair imbalance -> z force
 E_U[3, 5] = 0.358
 E_U[0, 5] = 0.448   # theta_y torque -> x force (the tilt actuators push the stage)
+# The balanced stage's factor on E_u (see the top of the file: found by bisection, the coupling at
+# which the circle and the Gershgorin bounds of the x design meet).
+COUPLING_SCALE_BALANCED = 0.8043
 # Sensor Abbe offsets T_y = I + E_y: x measured at 2 cm above the CoM sees theta_y, etc.
 E_Y = np.zeros((N, N))
 E_Y[0, 5] = 0.02
@@ -86,8 +106,8 @@ MODAL_SCALE = 0.9  # modal masses as a fraction of the rigid ones
 NOTCH_HZ = np.array([176.0, 176.0, 176.0, 128.0, 128.0, 128.0])
 
 
-def plant():
-    t_u = np.eye(N) + E_U
+def plant(coupling_scale=1.0):
+    t_u = np.eye(N) + coupling_scale * E_U
     t_y = np.eye(N) + E_Y
     p = np.einsum("ij,kj,jl->kil", t_y, 1.0 / (MASS[None, :] * (S**2)[:, None]), t_u)
     for f, zeta, b, c in FLEXIBLE_MODES:
@@ -155,29 +175,49 @@ def frf_json(values, names_out, names_in, name):
     }
 
 
-def main(out_dir, which):
-    os.makedirs(out_dir, exist_ok=True)
-    p = plant()
+def requests_for(coupling_scale):
+    """The request data of the stage with E_u scaled by coupling_scale (1: the geometric stage)."""
+    p = plant(coupling_scale)
     c = controller(p)
     d = disturbance()
     # e = S d with S = (I + P C)^-1 (M 7.7, 7.10).
     e = np.linalg.solve(np.eye(N)[None, :, :] + p @ c, d[:, :, None])
-    base = {
+    return {
         "plant": frf_json(p, AXES, INPUTS, "6-DOF FPD scan stage (simulated)"),
         "controller": frf_json(c, INPUTS, AXES, "PID + DOB boost + lead + notch + low-pass"),
         "error_spectrum": frf_json(e, AXES, ["scan"], "scan error amplitude spectral density"),
         "sample_time_s": SAMPLE_TIME_S,
     }
-    requests = {"peak_filter_request.json": dict(base, axes=[0])}
-    if which == "all":
-        requests["peak_filter_request_all_axes.json"] = dict(base)
-        requests["peak_filter_request_infeasible.json"] = dict(
-            base, axes=[0], gain_margin_db=12.0, phase_margin_deg=60.0)
+
+
+def main(out_dir, which, coupling_scale=None):
+    os.makedirs(out_dir, exist_ok=True)
+    if coupling_scale is not None:
+        base = requests_for(coupling_scale)
+        base["plant"]["name"] += ", E_u scaled by %g" % coupling_scale
+        requests = {"peak_filter_request_coupling.json": dict(base, axes=[0])}
+    else:
+        base = requests_for(1.0)
+        requests = {"peak_filter_request.json": dict(base, axes=[0])}
+        if which == "all":
+            requests["peak_filter_request_all_axes.json"] = dict(base)
+            requests["peak_filter_request_infeasible.json"] = dict(
+                base, axes=[0], gain_margin_db=12.0, phase_margin_deg=60.0)
+            balanced = requests_for(COUPLING_SCALE_BALANCED)
+            balanced["plant"]["name"] += (", balanced: E_u scaled by %g" %
+                                          COUPLING_SCALE_BALANCED)
+            requests["peak_filter_request_balanced.json"] = dict(balanced, axes=[0])
     for name, request in requests.items():
         with open(os.path.join(out_dir, name), "w") as f:
             json.dump(request, f, separators=(",", ":"))
 
 
 if __name__ == "__main__":
-    main(sys.argv[1] if len(sys.argv) > 1 else "deploy/examples",
-         sys.argv[2] if len(sys.argv) > 2 else "all")
+    args = sys.argv[1:]
+    scale = None
+    if "--coupling-scale" in args:
+        at = args.index("--coupling-scale")
+        scale = float(args[at + 1])
+        del args[at:at + 2]
+    main(args[0] if len(args) > 0 else "deploy/examples",
+         args[1] if len(args) > 1 else "all", scale)

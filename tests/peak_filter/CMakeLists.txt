@@ -1,10 +1,13 @@
 # The scan-stage fixture (clients/sim/make_scan_stage.py, Debian's python with numpy) is generated
-# into the build tree: three ~1.7 MB requests, too large to commit three times.
+# into the build tree: four ~1.7 MB requests, too large to commit. The fourth is the balanced
+# variant of the x request (E_u scaled to where the circle and the Gershgorin bounds meet; the scale
+# is found by find_balanced_coupling.py, offline).
 set(PEAK_FILTER_DATA ${CMAKE_CURRENT_BINARY_DIR}/data)
 set(PEAK_FILTER_REQUESTS
   ${PEAK_FILTER_DATA}/peak_filter_request.json
   ${PEAK_FILTER_DATA}/peak_filter_request_all_axes.json
-  ${PEAK_FILTER_DATA}/peak_filter_request_infeasible.json)
+  ${PEAK_FILTER_DATA}/peak_filter_request_infeasible.json
+  ${PEAK_FILTER_DATA}/peak_filter_request_balanced.json)
 add_custom_command(OUTPUT ${PEAK_FILTER_REQUESTS}
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/clients/sim/make_scan_stage.py ${PEAK_FILTER_DATA}
   DEPENDS ${PROJECT_SOURCE_DIR}/clients/sim/make_scan_stage.py

@@ -368,7 +368,8 @@ TEST(PeakFilter, XAxisDesignMeetsTheAcceptance) {
   EXPECT_GT(x.alpha(), checked.alpha_initial_fixed);
   // Not needlessly conservative: the Gershgorin bands limit the design (within 1 % of active).
   // The circle does not here: it keeps ~17 % of margin, and limits the design once the band is
-  // removed (TheGershgorinBandLimitsTheXDesign, TheXLoopAloneIsLimitedByTheCircle).
+  // removed (TheGershgorinBandLimitsTheXDesign, TheXLoopAloneIsLimitedByTheCircle); both are
+  // within 1 % of active on the balanced stage (TheBalancedStageHasBothConstraintsActive).
   EXPECT_LE(checked.gershgorin_activity, 0.01);
   // |S_xx| at the peak, from the MIMO closed loops.
   const ClosedLoops loops = Close(request, stage, result);
@@ -396,6 +397,48 @@ TEST(PeakFilter, XAxisDesignMeetsTheAcceptance) {
             << "), |S_xx| at f " << before_db << " -> " << after_db << " dB, RMS " << rms0 << " -> "
             << rmsw << ", activity circle " << checked.circle_activity << " gershgorin "
             << checked.gershgorin_activity << ", " << 1e3 * x.time_s() << " ms\n";
+}
+
+// The balanced variant of the x request (make_scan_stage.py, COUPLING_SCALE_BALANCED): the same
+// stage with the thrust lever arms scaled to where the circle (7.20) and the Gershgorin (7.21)
+// bounds of the x design meet (found by bisection on the scale, find_balanced_coupling.py). The
+// acceptance's "not needlessly conservative" with both constraints mattering: (7.19)-(7.22) hold
+// at every grid point for the returned alpha, recomputed here, and BOTH the circle and the
+// Gershgorin condition are within 1 % of active somewhere.
+TEST(PeakFilter, TheBalancedStageHasBothConstraintsActive) {
+  const v1::PeakFilterRequest request = Load("peak_filter_request_balanced.json");
+  ASSERT_NE(request.plant().name().find("balanced"), std::string::npos) << request.plant().name();
+  v1::PeakFilterResult result;
+  const Status status = peak_filter::DesignPeakFilters(request, &result);
+  ASSERT_TRUE(status.ok()) << status.ToString();
+  ASSERT_TRUE(result.feasible()) << result.explanation();
+  ASSERT_EQ(result.axes_size(), 1);
+  const v1::PeakFilterAxis& x = result.axes(0);
+  EXPECT_EQ(x.axis(), 0u);
+  EXPECT_NEAR(x.frequency_hz(), 6.54, 0.05);
+  const Stage stage = ReadStage(request);
+  const Checked checked = CheckAxis(request, stage, x);
+  EXPECT_LE(checked.circle_activity, 0.01);
+  EXPECT_LE(checked.gershgorin_activity, 0.01);
+  // The same stage as the geometric fixture but for the coupling: the output disturbance
+  // d = (I + P C) e recomputed from either request is the same, the interaction index is lower.
+  const v1::PeakFilterRequest geometric = Load("peak_filter_request.json");
+  const Stage reference = ReadStage(geometric);
+  ASSERT_EQ(reference.K, stage.K);
+  double d_error = 0;
+  for (int k = 0; k < stage.K; ++k)
+    d_error = std::max(d_error, (stage.d[k] - reference.d[k]).norm() / reference.d[k].norm());
+  EXPECT_LT(d_error, 1e-6);
+  v1::PeakFilterResult geometric_result;
+  ASSERT_TRUE(peak_filter::DesignPeakFilters(geometric, &geometric_result).ok());
+  const v1::PeakFilterAxis& g = geometric_result.axes(0);
+  EXPECT_LT(x.max_interaction_index(), g.max_interaction_index());
+  EXPECT_GE(x.alpha(), g.alpha());  // less coupling allows at least as much
+  std::cout << "balanced stage: alpha " << x.alpha() << " (ng " << x.alpha_infeasible()
+            << "; geometric " << g.alpha() << "), rho " << x.rho() << ", eta " << x.eta()
+            << ", activity circle " << checked.circle_activity << " gershgorin "
+            << checked.gershgorin_activity << ", max lambda " << x.max_interaction_index()
+            << " (geometric " << g.max_interaction_index() << "), d agrees to " << d_error << "\n";
 }
 
 // A brute-force search over (rho, eta) (7.22) for the largest alpha that (7.19)-(7.21) allow: the
