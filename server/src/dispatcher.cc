@@ -316,7 +316,7 @@ struct Dispatcher::Impl {
     record.machine_id = request.machine_id;
     record.accepted_unix_ms = bus::NowUnixMs();
     const auto store_start = Clock::now();
-    StatusOr<JobStore::AcceptOutcome> accepted = store->Accept(record);
+    StatusOr<JobStore::AcceptOutcome> accepted = store->Accept(std::move(record));
     const double store_ms = MsSince(store_start);
     if (!accepted.ok()) {
       log::Error("accept_failed", {{"request_id", id}, {"error", accepted.status().ToString()}});

@@ -434,7 +434,7 @@ StatusOr<std::unique_ptr<JobStore>> JobStore::Open(const std::string& path,
 
 JobStore::~JobStore() = default;
 
-StatusOr<JobStore::AcceptOutcome> JobStore::Accept(const JobRecord& request) {
+StatusOr<JobStore::AcceptOutcome> JobStore::Accept(JobRecord request) {
   if (request.request_id.empty()) {
     return InvalidArgument("request_id", "the request id is empty");
   }
@@ -468,16 +468,20 @@ StatusOr<JobStore::AcceptOutcome> JobStore::Accept(const JobRecord& request) {
     st = s.Step(use, what);
   }
   if (st.ok() && outcome.is_new) {
-    // What was just inserted, without reading the payload back.
+    // What was just inserted, without reading the payload back (moved, not copied).
+    // Only the request's fields were stored; the outcome fields start afresh.
     JobRecord& r = outcome.record;
+    const int64_t accepted_unix_ms = r.accepted_unix_ms;
+    r = JobRecord();
     r.request_id = request.request_id;
-    r.client_id = request.client_id;
-    r.plugin = request.plugin;
-    r.payload_type = request.payload_type;
-    r.payload = request.payload;
+    r.client_id = std::move(request.client_id);
+    r.plugin = std::move(request.plugin);
+    r.payload_type = std::move(request.payload_type);
+    r.payload = std::move(request.payload);
     r.deadline_unix_ms = request.deadline_unix_ms;
     r.priority = request.priority;
-    r.machine_id = request.machine_id;
+    r.machine_id = std::move(request.machine_id);
+    r.accepted_unix_ms = accepted_unix_ms;
   } else if (st.ok()) {
     auto stored = s.GetLocked(request.request_id);
     if (!stored.ok()) {

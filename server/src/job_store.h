@@ -60,7 +60,9 @@ class JobStore {
     bool is_new = false;
     JobRecord record;
   };
-  StatusOr<AcceptOutcome> Accept(const JobRecord& request);
+  // `request` is taken by value so a caller that moves it in (the dispatcher) does not copy the
+  // payload again: a new record is moved into the outcome.
+  StatusOr<AcceptOutcome> Accept(JobRecord request);
 
   Status MarkRunning(const std::string& request_id);  // attempts += 1
   // Final state with its error (if any) and result bytes (if done); published = false. Only an
