@@ -20,11 +20,10 @@ int RunCancel(int argc, char** argv);   // remote_commands.cc: cancel a request
 
 namespace servotune::cli {
 
-// JSON request file -> protobuf bytes of the named message type, and back (protobuf JSON mapping,
-// proto field names kept). Any message type of idl/proto is known to the CLI.
+// JSON request file -> protobuf bytes of the named message type (protobuf JSON mapping, proto
+// field names kept). Any message type of idl/proto is known to the CLI.
 StatusOr<std::string> JsonToPayload(const std::string& message_type, const std::string& json,
                                     const std::string& field = "request");
-StatusOr<std::string> PayloadToJson(const std::string& message_type, const std::string& bytes);
 
 // The whole content of an input file; `field` names the option in the error ("--request").
 StatusOr<std::string> ReadInputFile(const std::string& path, const std::string& field);

@@ -48,6 +48,17 @@ Status DesignVerdict(const google::protobuf::Message& m) {
   return {StatusCode::kInfeasible, why, "feasible"};
 }
 
+// The result bytes as a message of its type.
+StatusOr<std::unique_ptr<google::protobuf::Message>> ParsePayload(const std::string& message_type,
+                                                                  const std::string& bytes) {
+  auto message = NewMessage(message_type);
+  if (!message) return Status(StatusCode::kInternal, "unknown message type " + message_type);
+  if (!message->ParseFromString(bytes)) {
+    return Status(StatusCode::kInternal, "result is not a valid " + message_type);
+  }
+  return message;
+}
+
 }  // namespace
 
 StatusOr<std::string> ReadInputFile(const std::string& path, const std::string& field) {
@@ -60,23 +71,24 @@ StatusOr<std::string> ReadInputFile(const std::string& path, const std::string& 
 
 Status WriteResult(const CommandLine& cl, const std::string& message_type,
                    const std::string& bytes) {
-  auto json = PayloadToJson(message_type, bytes);
+  // Parsed once: the JSON, the report and the verdict all read the same message (a resonant-filter
+  // result with spectra is tens of MB).
+  auto message = ParsePayload(message_type, bytes);
+  if (!message.ok()) return message.status();
+  auto json = ToJson(**message);
   if (!json.ok()) return json.status();
   if (!cl.Has("out")) {
     std::cout << *json << "\n";
-    auto message = NewMessage(message_type);
-    return message->ParseFromString(bytes) ? DesignVerdict(*message) : Status{};
+    return DesignVerdict(**message);
   }
   std::ofstream f(cl.Value("out"));
   if (!(f << *json << "\n")) {
     return InvalidArgument("--out", "cannot write '" + cl.Value("out") + "'");
   }
-  auto message = NewMessage(message_type);
-  if (!message->ParseFromString(bytes)) return {};
-  if (const auto* report = StringField(*message, "report")) {
-    std::cout << message->GetReflection()->GetString(*message, report);
+  if (const auto* report = StringField(**message, "report")) {
+    std::cout << (*message)->GetReflection()->GetString(**message, report);
   }
-  return DesignVerdict(*message);
+  return DesignVerdict(**message);
 }
 
 StatusOr<std::string> JsonToPayload(const std::string& message_type, const std::string& json,
@@ -85,15 +97,6 @@ StatusOr<std::string> JsonToPayload(const std::string& message_type, const std::
   if (!message) return Status(StatusCode::kInternal, "unknown message type " + message_type);
   if (Status s = ParseJson(json, message.get()); !s.ok()) return s.WithFieldPrefix(field);
   return message->SerializeAsString();
-}
-
-StatusOr<std::string> PayloadToJson(const std::string& message_type, const std::string& bytes) {
-  auto message = NewMessage(message_type);
-  if (!message) return Status(StatusCode::kInternal, "unknown message type " + message_type);
-  if (!message->ParseFromString(bytes)) {
-    return Status(StatusCode::kInternal, "result is not a valid " + message_type);
-  }
-  return ToJson(*message);
 }
 
 int RunDesign(int argc, char** argv) {
