@@ -77,22 +77,29 @@ void SolveNativeOnWorkingSet(const Options& options, const Problem& problem, Sol
   std::string log;
   int total_iterations = 0;
   double solve_time = 0.0, setup_time = 0.0;
+  // The summary of the last solve, made the whole problem's: its description (backend, sizes, the
+  // validation time already in setup_time_s) kept, iterations and times summed over every solve.
+  const auto Adopt = [&](Summary last, int cones_used, const std::string& note) {
+    last.backend = summary->backend;
+    last.num_variables = summary->num_variables;
+    last.num_linear = summary->num_linear;
+    last.num_cones = summary->num_cones;
+    last.working_set_rounds = summary->working_set_rounds;
+    last.working_set_cones = cones_used;
+    last.iterations = total_iterations;
+    last.setup_time_s = summary->setup_time_s + setup_time;
+    last.solve_time_s = solve_time;
+    last.full_log = log + last.full_log;
+    last.message += note;
+    *summary = std::move(last);
+  };
   const auto solve_full = [&](const std::string& why) {
     Summary full;
     SolveNative(options, problem, solution, &full);
-    full.iterations += total_iterations;
-    full.setup_time_s += setup_time;
-    full.solve_time_s += solve_time;
-    full.message += " (working set: " + why + "; solved on all cones)";
-    full.full_log = log + full.full_log;
-    full.working_set_rounds = summary->working_set_rounds;
-    full.working_set_cones = m;
-    const Summary keep = *summary;
-    *summary = full;
-    summary->backend = keep.backend;
-    summary->num_variables = keep.num_variables;
-    summary->num_linear = keep.num_linear;
-    summary->num_cones = keep.num_cones;
+    total_iterations += full.iterations;
+    setup_time += full.setup_time_s;
+    solve_time += full.solve_time_s;
+    Adopt(std::move(full), m, " (working set: " + why + "; solved on all cones)");
   };
 
   // The relaxation's solution as the whole problem's: zero multipliers on the cones left out.
@@ -163,21 +170,10 @@ void SolveNativeOnWorkingSet(const Options& options, const Problem& problem, Sol
     for (size_t k = 0; k < take; ++k) in_set[violated[k]] = 1;
   }
 
-  const Summary keep = *summary;
-  *summary = round_summary;
-  summary->backend = keep.backend;
-  summary->num_variables = keep.num_variables;
-  summary->num_linear = keep.num_linear;
-  summary->num_cones = keep.num_cones;
-  summary->working_set_rounds = keep.working_set_rounds;
-  summary->working_set_cones = static_cast<int>(set.size());
-  summary->iterations = total_iterations;
-  summary->setup_time_s = keep.setup_time_s + setup_time;
-  summary->solve_time_s = solve_time;
-  summary->full_log = log + (options.log_iterations ? round_summary.full_log : std::string());
-  summary->message =
-      round_summary.message + Format(" (working set: %d of %d cones after %d rounds)",
-                                     summary->working_set_cones, m, summary->working_set_rounds);
+  if (!options.log_iterations) round_summary.full_log.clear();
+  Adopt(std::move(round_summary), static_cast<int>(set.size()),
+        Format(" (working set: %d of %d cones after %d rounds)", static_cast<int>(set.size()), m,
+               summary->working_set_rounds));
 }
 
 }  // namespace servotune::conic::internal
