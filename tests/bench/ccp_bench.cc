@@ -15,8 +15,8 @@
 #include <complex>
 #include <numbers>
 
+#include "bench_main.h"
 #include "servotune/sdk/ccp/ccp.h"
-#include "servotune/sdk/memory.h"
 
 namespace servotune::ccp {
 namespace {
@@ -166,11 +166,4 @@ BENCHMARK(BM_CcpFullGrid)->Unit(benchmark::kMillisecond)->Iterations(1);
 }  // namespace
 }  // namespace servotune::ccp
 
-int main(int argc, char** argv) {
-  servotune::RetainFreedMemory();  // as servotune-worker does: repeated solves reuse their memory
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
+int main(int argc, char** argv) { return servotune::bench::RunBenchmarks(argc, argv); }

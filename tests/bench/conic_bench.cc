@@ -22,8 +22,8 @@
 
 #include "../data/conic/problem_file.h"
 #include "../data/conic/random_problems.h"
+#include "bench_main.h"
 #include "servotune/sdk/conic/solver.h"
-#include "servotune/sdk/memory.h"
 
 namespace servotune::conic {
 namespace {
@@ -175,11 +175,7 @@ void PrintRatios() {
 }  // namespace servotune::conic
 
 int main(int argc, char** argv) {
-  servotune::RetainFreedMemory();  // as servotune-worker does: repeated solves reuse their memory
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
+  if (int code = servotune::bench::RunBenchmarks(argc, argv); code != 0) return code;
   servotune::conic::PrintRatios();
   return 0;
 }
