@@ -53,6 +53,19 @@ const google::protobuf::Struct& ReferenceFigures() {
   }();
   return figures;
 }
+// The reference's 8 largest peaks of the nominal case's |S d| (>= 100 Hz apart), in its order.
+std::vector<double> ReferencePeaksHz() {
+  const auto& list = ReferenceFigures()
+                         .fields()
+                         .at("case2_candidate_peaks")
+                         .struct_value()
+                         .fields()
+                         .at("abs_Sd_local_maxima_>=100Hz_apart_largest8_hz")
+                         .list_value();
+  std::vector<double> hz;
+  for (const auto& v : list.values()) hz.push_back(v.number_value());
+  return hz;
+}
 double CaseFigure(int case_number, const std::string& key) {
   const auto& cases = ReferenceFigures().fields().at("cases").struct_value().fields();
   return cases.at(std::to_string(case_number)).struct_value().fields().at(key).number_value();
@@ -196,16 +209,8 @@ TEST_F(HddDesign, IdentifiedFrequenciesAreTheLargestPeaksOfTheDisturbanceThrough
   ASSERT_EQ(result().filter_frequencies_hz_size(), 8);
   // The reference's 8 largest peaks of the nominal case's |S d| (>= 100 Hz apart); over the 9
   // cases (the worst case's |S d| per frequency) the same disturbance lines come out.
-  const auto& reference = ReferenceFigures()
-                              .fields()
-                              .at("case2_candidate_peaks")
-                              .struct_value()
-                              .fields()
-                              .at("abs_Sd_local_maxima_>=100Hz_apart_largest8_hz")
-                              .list_value();
-  std::vector<double> expected,
-      found(result().filter_frequencies_hz().begin(), result().filter_frequencies_hz().end());
-  for (const auto& v : reference.values()) expected.push_back(v.number_value());
+  std::vector<double> expected = ReferencePeaksHz(), found(result().filter_frequencies_hz().begin(),
+                                                           result().filter_frequencies_hz().end());
   std::sort(expected.begin(), expected.end());
   std::sort(found.begin(), found.end());
   ASSERT_EQ(found.size(), expected.size());
@@ -235,16 +240,10 @@ TEST(ResonantFilter, NominalCasePeaksAreTheReferencePeaksInOrder) {
   request->set_omit_spectra(true);
   v1::ResonantFilterResult result;
   ASSERT_TRUE(Design(*request, &result).ok());
-  const auto& reference = ReferenceFigures()
-                              .fields()
-                              .at("case2_candidate_peaks")
-                              .struct_value()
-                              .fields()
-                              .at("abs_Sd_local_maxima_>=100Hz_apart_largest8_hz")
-                              .list_value();
-  ASSERT_EQ(result.filter_frequencies_hz_size(), reference.values_size());
-  for (int i = 0; i < reference.values_size(); ++i) {
-    EXPECT_EQ(result.filter_frequencies_hz(i), reference.values(i).number_value()) << i;
+  const std::vector<double> reference = ReferencePeaksHz();
+  ASSERT_EQ(result.filter_frequencies_hz_size(), static_cast<int>(reference.size()));
+  for (size_t i = 0; i < reference.size(); ++i) {
+    EXPECT_EQ(result.filter_frequencies_hz(static_cast<int>(i)), reference[i]) << i;
   }
 }
 
