@@ -9,7 +9,7 @@
 
 namespace servotune::lti {
 
-using internal::Num;
+using internal::CheckSameSampleTime;
 
 Status Biquad::Validate(const std::string& field) const {
   const std::pair<const char*, double> coefficients[] = {
@@ -78,10 +78,7 @@ Eigen::VectorXd BiquadCascade::Filter(const Eigen::VectorXd& x) const {
 }
 
 StatusOr<BiquadCascade> Series(const BiquadCascade& a, const BiquadCascade& b) {
-  if (a.sample_time_s != b.sample_time_s)
-    return InvalidArgument("sample_time_s", "the factors have different sample times " +
-                                                Num(a.sample_time_s) + " and " +
-                                                Num(b.sample_time_s));
+  if (Status s = CheckSameSampleTime(a.sample_time_s, b.sample_time_s); !s.ok()) return s;
   BiquadCascade r = a;
   r.gain *= b.gain;
   r.sections.insert(r.sections.end(), b.sections.begin(), b.sections.end());

@@ -3,10 +3,10 @@
 #pragma once
 
 #include <Eigen/Dense>
-#include <charconv>
 #include <cmath>
 #include <string>
 
+#include "frf/number_text.h"
 #include "servotune/sdk/status.h"
 
 namespace servotune::lti::internal {
@@ -16,14 +16,8 @@ inline std::string Join(const std::string& prefix, const std::string& name) {
   return prefix.empty() ? name : prefix + "." + name;
 }
 
-// Shortest round-trip text of a double ("12.5", "nan", "inf").
-inline std::string Num(double v) {
-  if (std::isnan(v)) return "NaN";
-  if (std::isinf(v)) return v > 0 ? "Infinity" : "-Infinity";
-  char buf[32];
-  auto [end, ec] = std::to_chars(buf, buf + sizeof(buf), v);
-  return ec == std::errc() ? std::string(buf, end) : std::string("?");
-}
+// Shortest round-trip text of a double ("12.5", "NaN", "Infinity"), as everywhere in the sdk.
+inline std::string Num(double v) { return frf::internal::DoubleText(v); }
 
 inline Status CheckFinite(const std::string& field, double v) {
   if (!std::isfinite(v)) return InvalidArgument(field, Num(v) + " is not finite");
@@ -44,6 +38,15 @@ inline Status CheckNonNegative(const std::string& field, double v) {
 
 inline Status CheckSampleTime(const std::string& field, double sample_time_s) {
   return CheckPositive(field, sample_time_s);
+}
+
+// Two discrete factors of a series connection must share their sample time.
+inline Status CheckSameSampleTime(double a_s, double b_s) {
+  if (a_s != b_s) {
+    return InvalidArgument("sample_time_s", "the factors have different sample times " + Num(a_s) +
+                                                " and " + Num(b_s));
+  }
+  return {};
 }
 
 // A frequency [Hz] that a discrete realisation at T_s must represent: below Nyquist 1/(2 T_s).

@@ -7,6 +7,7 @@
 
 namespace servotune::lti {
 
+using internal::CheckSameSampleTime;
 using internal::Num;
 
 namespace {
@@ -99,10 +100,7 @@ Eigen::ArrayXcd DiscreteTf::Evaluate(const Eigen::ArrayXd& freq_hz) const {
 }
 
 StatusOr<DiscreteTf> Series(const DiscreteTf& a, const DiscreteTf& b) {
-  if (a.sample_time_s != b.sample_time_s)
-    return InvalidArgument("sample_time_s", "the factors have different sample times " +
-                                                Num(a.sample_time_s) + " and " +
-                                                Num(b.sample_time_s));
+  if (Status s = CheckSameSampleTime(a.sample_time_s, b.sample_time_s); !s.ok()) return s;
   DiscreteTf r;
   r.num = PolyMultiply(a.num, b.num);  // convolution is the same in either power order
   r.den = PolyMultiply(a.den, b.den);
