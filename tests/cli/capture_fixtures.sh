@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Captures what the CLI and servotune-sim print for the bundled examples (deploy/examples) and the
+# scan stage's infeasible request: stdout, stderr and the exit code of each command, into
+# tests/cli/fixtures/<case>.{stdout,stderr,exit}. cli_examples_test.cc runs the same commands
+# on the current build and compares (timings masked).
+#
+# The fixtures in the tree were captured from main at a78aa6b (before issue 13 moved every
+# result's verdict and report into DesignOutcome), so the test holds the new clients to what the
+# old ones printed. Re-capture only on purpose:
+#   bash tests/cli/capture_fixtures.sh <build dir>
+# Run from anywhere; the commands run in the source root with relative example paths.
+set -uo pipefail
+ROOT=$(cd "$(dirname "$0")/../.." && pwd)
+BUILD=$(cd "${1:-$ROOT/build}" && pwd)
+OUT=$ROOT/tests/cli/fixtures
+CLI=$BUILD/bin/servotune
+SIM=$BUILD/bin/servotune-sim
+TMP=$(mktemp -d)
+trap 'rm -rf "$TMP"' EXIT
+cd "$ROOT"
+
+run() {  # run <case> <command...>
+  local name=$1
+  shift
+  "$@" > "$OUT/$name.stdout" 2> "$OUT/$name.stderr"
+  echo $? > "$OUT/$name.exit"
+  echo "$name: exit $(cat "$OUT/$name.exit")"
+}
+
+for plugin in analysis peak_filter mode_shape resonant_filter; do
+  run "design_$plugin" "$CLI" design "$plugin" --local \
+    --request "deploy/examples/${plugin}_request.json" --out "$TMP/$plugin.json"
+done
+run analyze "$CLI" analyze --plant deploy/examples/plant_2x2.json \
+  --controller deploy/examples/controller_2x2.json --out "$TMP/analyze.json"
+run sim_ilc_suspended_beam "$SIM" ilc --plant-file deploy/examples/suspended_beam.json \
+  --trials 20 --structure full --local --out "$TMP/ilc_run.json"
+# Exit 3: the scan stage with margins no peak filter meets (generated into the build tree by the
+# peak_filter_fixture target, clients/sim/make_scan_stage.py).
+run design_peak_filter_infeasible "$CLI" design peak_filter --local \
+  --request "$BUILD/tests/peak_filter/data/peak_filter_request_infeasible.json" \
+  --out "$TMP/infeasible.json"
