@@ -4,11 +4,9 @@
 #include <cstdint>
 #include <limits>
 
-#include "frf/number_text.h"
+#include "servotune/sdk/text.h"
 
 namespace servotune::frf {
-
-using internal::DoubleText;
 
 Frf::Frf(Eigen::ArrayXd freq, int outputs_, int inputs_)
     : freq_hz(std::move(freq)),
@@ -70,11 +68,9 @@ Status CheckFinite(const Frf& frf) {
       for (int i = 0; i < frf.inputs; ++i) {
         const Complex z = v(k, frf.column(o, i));
         if (!std::isfinite(z.real()))
-          return InvalidArgument("re" + EntryIndex(k, o, i),
-                                 DoubleText(z.real()) + " is not finite");
+          return InvalidArgument("re" + EntryIndex(k, o, i), Number(z.real()) + " is not finite");
         if (!std::isfinite(z.imag()))
-          return InvalidArgument("im" + EntryIndex(k, o, i),
-                                 DoubleText(z.imag()) + " is not finite");
+          return InvalidArgument("im" + EntryIndex(k, o, i), Number(z.imag()) + " is not finite");
       }
   return Status::Ok();
 }
@@ -92,7 +88,7 @@ Status CheckCoherence(const Frf& frf) {
         const double x = c(k, frf.column(o, i));
         if (!(x >= 0.0 && x <= 1.0))
           return InvalidArgument("coherence" + EntryIndex(k, o, i),
-                                 DoubleText(x) + " is outside [0, 1]");
+                                 Number(x) + " is outside [0, 1]");
       }
   return Status::Ok();
 }
@@ -117,11 +113,11 @@ Status ValidateGrid(const Eigen::ArrayXd& freq_hz, std::string_view field) {
   for (Eigen::Index k = 0; k < n; ++k) {
     const double f = freq_hz[k];
     const std::string at = name + Index(static_cast<int>(k));
-    if (!std::isfinite(f)) return InvalidArgument(at, DoubleText(f) + " is not finite");
-    if (!(f > 0.0)) return InvalidArgument(at, DoubleText(f) + " is not positive");
+    if (!std::isfinite(f)) return InvalidArgument(at, Number(f) + " is not finite");
+    if (!(f > 0.0)) return InvalidArgument(at, Number(f) + " is not positive");
     if (k > 0 && !(f > freq_hz[k - 1]))
       return InvalidArgument(
-          at, DoubleText(f) + " is not greater than the previous " + DoubleText(freq_hz[k - 1]));
+          at, Number(f) + " is not greater than the previous " + Number(freq_hz[k - 1]));
   }
   return Status::Ok();
 }
@@ -143,10 +139,10 @@ Status Validate(const Frf& frf) {
   if (Status s = CheckFinite(frf); !s.ok()) return s;
   if (Status s = CheckCoherence(frf); !s.ok()) return s;
   if (!std::isfinite(frf.sample_time_s))
-    return InvalidArgument("sample_time_s", DoubleText(frf.sample_time_s) + " is not finite");
+    return InvalidArgument("sample_time_s", Number(frf.sample_time_s) + " is not finite");
   if (frf.sample_time_s < 0.0)
-    return InvalidArgument("sample_time_s", DoubleText(frf.sample_time_s) +
-                                                " is negative (0 means continuous-time data)");
+    return InvalidArgument(
+        "sample_time_s", Number(frf.sample_time_s) + " is negative (0 means continuous-time data)");
   return Status::Ok();
 }
 
@@ -162,9 +158,9 @@ Status SameGrid(const Frf& a, const Frf& b, std::string_view a_name, std::string
   if (((a.freq_hz - b.freq_hz).abs() <= tolerance).all()) return Status::Ok();
   for (int k = 0; k < a.points(); ++k)
     if (!(std::abs(a.freq_hz[k] - b.freq_hz[k]) <= tolerance[k]))
-      return InvalidArgument(b_field + Index(k),
-                             DoubleText(b.freq_hz[k]) + " differs from " + a_field + Index(k) +
-                                 " = " + DoubleText(a.freq_hz[k]) + " (the grids must match)");
+      return InvalidArgument(b_field + Index(k), Number(b.freq_hz[k]) + " differs from " + a_field +
+                                                     Index(k) + " = " + Number(a.freq_hz[k]) +
+                                                     " (the grids must match)");
   return Status::Ok();
 }
 
@@ -275,7 +271,7 @@ StatusOr<Frf> Inverse(const Frf& a) {
   out.input_names = a.output_names;
   auto singular_at = [&](int k) {
     return InvalidArgument("values[k=" + std::to_string(k) + "]",
-                           "the " + Size(n, n) + " matrix at " + DoubleText(a.freq_hz[k]) +
+                           "the " + Size(n, n) + " matrix at " + Number(a.freq_hz[k]) +
                                " Hz is singular to working precision");
   };
   if (n == 1) {

@@ -8,14 +8,11 @@
 #include <unordered_map>
 
 #include "core/text_file.h"
-#include "frf/number_text.h"
 #include "servotune/sdk/frf_io.h"
+#include "servotune/sdk/text.h"
 
 namespace servotune::frf {
 namespace {
-
-using internal::AppendDouble;
-using internal::DoubleText;
 
 constexpr std::string_view kFreqColumn = "freq_hz";
 
@@ -203,12 +200,12 @@ StatusOr<CsvChannels> ParseComplexCsv(std::string_view text, std::string_view so
         return InvalidArgument("", where() + ": column '" + header.columns[c] + "': " + *error);
       if (c == 0) {
         if (!(x > 0.0))
-          return InvalidArgument(
-              "", where() + ": column 'freq_hz': " + DoubleText(x) + " is not positive");
+          return InvalidArgument("",
+                                 where() + ": column 'freq_hz': " + Number(x) + " is not positive");
         if (rows > 0 && !(x > previous_freq))
-          return InvalidArgument("", where() + ": column 'freq_hz': " + DoubleText(x) +
+          return InvalidArgument("", where() + ": column 'freq_hz': " + Number(x) +
                                          " is not greater than the previous " +
-                                         DoubleText(previous_freq));
+                                         Number(previous_freq));
         previous_freq = x;
       }
       destination[c][static_cast<std::ptrdiff_t>(stride[c]) * rows] = x;
@@ -380,12 +377,12 @@ StatusOr<std::string> FrfCsvText(const Frf& frf) {
   // At most 24 characters a number (shortest round-trip form) plus the comma.
   text.reserve(text.size() + frf.points() * (1 + 2 * frf.values.cols()) * 25);
   for (int k = 0; k < frf.points(); ++k) {
-    AppendDouble(frf.freq_hz[k], &text);
+    AppendNumber(frf.freq_hz[k], &text);
     for (Eigen::Index c = 0; c < frf.values.cols(); ++c) {
       text += ',';
-      AppendDouble(frf.values(k, c).real(), &text);
+      AppendNumber(frf.values(k, c).real(), &text);
       text += ',';
-      AppendDouble(frf.values(k, c).imag(), &text);
+      AppendNumber(frf.values(k, c).imag(), &text);
     }
     text += '\n';
   }

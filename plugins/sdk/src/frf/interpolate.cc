@@ -6,13 +6,11 @@
 #include <cmath>
 #include <vector>
 
-#include "frf/number_text.h"
 #include "servotune/sdk/frf.h"
+#include "servotune/sdk/text.h"
 
 namespace servotune::frf {
 namespace {
-
-using internal::DoubleText;
 
 // Where each new point falls on the data grid: between lo and hi = lo + 1 at fraction t of the
 // log-frequency step, or on a data point (t = 0, hi = lo).
@@ -38,8 +36,8 @@ StatusOr<Bracket> BracketPoints(const Eigen::ArrayXd& f, const Eigen::ArrayXd& g
     const double x = g[j];
     if (x < first * (1.0 - kEndTolerance) || x > last * (1.0 + kEndTolerance))
       return InvalidArgument("freq_hz[" + std::to_string(j) + "]",
-                             DoubleText(x) + " is outside the data grid [" + DoubleText(first) +
-                                 ", " + DoubleText(last) + "] Hz (no extrapolation)");
+                             Number(x) + " is outside the data grid [" + Number(first) + ", " +
+                                 Number(last) + "] Hz (no extrapolation)");
     if (x <= first || x >= last) {
       b.lo[j] = b.hi[j] = x <= first ? 0 : points - 1;
       b.exact.push_back(j);

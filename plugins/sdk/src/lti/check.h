@@ -6,8 +6,8 @@
 #include <cmath>
 #include <string>
 
-#include "frf/number_text.h"
 #include "servotune/sdk/status.h"
+#include "servotune/sdk/text.h"
 
 namespace servotune::lti::internal {
 
@@ -16,23 +16,20 @@ inline std::string Join(const std::string& prefix, const std::string& name) {
   return prefix.empty() ? name : prefix + "." + name;
 }
 
-// Shortest round-trip text of a double ("12.5", "NaN", "Infinity"), as everywhere in the sdk.
-inline std::string Num(double v) { return frf::internal::DoubleText(v); }
-
 inline Status CheckFinite(const std::string& field, double v) {
-  if (!std::isfinite(v)) return InvalidArgument(field, Num(v) + " is not finite");
+  if (!std::isfinite(v)) return InvalidArgument(field, Number(v) + " is not finite");
   return {};
 }
 
 inline Status CheckPositive(const std::string& field, double v) {
   if (Status s = CheckFinite(field, v); !s.ok()) return s;
-  if (!(v > 0.0)) return InvalidArgument(field, Num(v) + " is not positive");
+  if (!(v > 0.0)) return InvalidArgument(field, Number(v) + " is not positive");
   return {};
 }
 
 inline Status CheckNonNegative(const std::string& field, double v) {
   if (Status s = CheckFinite(field, v); !s.ok()) return s;
-  if (v < 0.0) return InvalidArgument(field, Num(v) + " is negative");
+  if (v < 0.0) return InvalidArgument(field, Number(v) + " is negative");
   return {};
 }
 
@@ -43,8 +40,8 @@ inline Status CheckSampleTime(const std::string& field, double sample_time_s) {
 // Two discrete factors of a series connection must share their sample time.
 inline Status CheckSameSampleTime(double a_s, double b_s) {
   if (a_s != b_s) {
-    return InvalidArgument("sample_time_s", "the factors have different sample times " + Num(a_s) +
-                                                " and " + Num(b_s));
+    return InvalidArgument("sample_time_s", "the factors have different sample times " +
+                                                Number(a_s) + " and " + Number(b_s));
   }
   return {};
 }
@@ -53,9 +50,9 @@ inline Status CheckSameSampleTime(double a_s, double b_s) {
 inline Status CheckBelowNyquist(const std::string& field, double freq_hz, double sample_time_s) {
   const double nyquist_hz = 0.5 / sample_time_s;
   if (!(freq_hz < nyquist_hz))
-    return InvalidArgument(field, Num(freq_hz) + " Hz is not below the Nyquist frequency " +
-                                      Num(nyquist_hz) + " Hz of sample_time_s " +
-                                      Num(sample_time_s));
+    return InvalidArgument(field, Number(freq_hz) + " Hz is not below the Nyquist frequency " +
+                                      Number(nyquist_hz) + " Hz of sample_time_s " +
+                                      Number(sample_time_s));
   return {};
 }
 

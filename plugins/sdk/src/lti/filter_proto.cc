@@ -6,8 +6,6 @@
 
 namespace servotune::lti {
 
-using internal::Num;
-
 void ToProto(const Eigen::ArrayXd& freq_hz, const Eigen::ArrayXcd& h, double sample_time_s,
              v1::FrequencyResponse* proto) {
   proto->Clear();
@@ -34,7 +32,7 @@ Status AssembleFilterProto(const std::string& family, const FilterParameters& pa
     if (k > 0 && !(freq_hz[k] > freq_hz[k - 1]))
       return InvalidArgument(
           "freq_hz[" + std::to_string(k) + "]",
-          Num(freq_hz[k]) + " is not greater than the previous " + Num(freq_hz[k - 1]));
+          Number(freq_hz[k]) + " is not greater than the previous " + Number(freq_hz[k - 1]));
   }
   proto->Clear();
   v1::ContinuousFilter* c = proto->mutable_continuous();

@@ -14,7 +14,6 @@ using internal::CheckBelowNyquist;
 using internal::CheckFinite;
 using internal::CheckNonNegative;
 using internal::CheckPositive;
-using internal::Num;
 
 namespace {
 
@@ -390,7 +389,7 @@ StatusOr<PidController> PidController::FromCrossover(double crossover_hz,
   pid.prewarp_hz = crossover_hz;
   if (pid.kd < 0.0)
     return InvalidArgument("lowpass_ratio",
-                           Num(lowpass_ratio) +
+                           Number(lowpass_ratio) +
                                " puts the derivative low-pass below the "
                                "derivative zero: the parallel kd would be negative");
   return pid;

@@ -8,8 +8,6 @@
 
 namespace servotune::lti {
 
-using internal::Num;
-
 namespace {
 
 Status CheckMatrix(const std::string& field, const Eigen::MatrixXd& m, Eigen::Index rows,
@@ -22,7 +20,7 @@ Status CheckMatrix(const std::string& field, const Eigen::MatrixXd& m, Eigen::In
     for (Eigen::Index j = 0; j < m.cols(); ++j)
       if (!std::isfinite(m(i, j)))
         return InvalidArgument(field + "(" + std::to_string(i) + ", " + std::to_string(j) + ")",
-                               Num(m(i, j)) + " is not finite");
+                               Number(m(i, j)) + " is not finite");
   return {};
 }
 
@@ -111,7 +109,7 @@ StatusOr<StateSpace> ZohDiscretize(const StateSpace& continuous, double sample_t
   if (Status s = continuous.Validate("model"); !s.ok()) return s;
   if (continuous.discrete())
     return InvalidArgument("model.sample_time_s",
-                           Num(continuous.sample_time_s) + ": the model is already discrete");
+                           Number(continuous.sample_time_s) + ": the model is already discrete");
   if (Status s = internal::CheckSampleTime("sample_time_s", sample_time_s); !s.ok()) return s;
   const Eigen::Index n = continuous.states(), m = continuous.inputs();
   Eigen::MatrixXd block = Eigen::MatrixXd::Zero(n + m, n + m);

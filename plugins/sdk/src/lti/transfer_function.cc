@@ -8,7 +8,6 @@
 namespace servotune::lti {
 
 using internal::CheckSameSampleTime;
-using internal::Num;
 
 namespace {
 
@@ -16,7 +15,8 @@ Status CheckCoefficients(const std::string& field, const Eigen::VectorXd& c) {
   if (c.size() == 0) return InvalidArgument(field, "is empty");
   for (Eigen::Index i = 0; i < c.size(); ++i)
     if (!std::isfinite(c[i]))
-      return InvalidArgument(field + "[" + std::to_string(i) + "]", Num(c[i]) + " is not finite");
+      return InvalidArgument(field + "[" + std::to_string(i) + "]",
+                             Number(c[i]) + " is not finite");
   return {};
 }
 

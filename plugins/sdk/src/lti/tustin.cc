@@ -11,8 +11,6 @@
 
 namespace servotune::lti {
 
-using internal::Num;
-
 StatusOr<double> TustinConstant(double sample_time_s, double prewarp_hz) {
   if (Status s = internal::CheckSampleTime("sample_time_s", sample_time_s); !s.ok()) return s;
   if (Status s = internal::CheckNonNegative("prewarp_hz", prewarp_hz); !s.ok()) return s;
@@ -34,7 +32,7 @@ StatusOr<Biquad> TustinSection(const Eigen::Vector3d& num_s, const Eigen::Vector
   const bool first_order = den_s[0] == 0.0;
   if (first_order && num_s[0] != 0.0)
     return InvalidArgument("num_s[0]",
-                           Num(num_s[0]) + ": the numerator degree exceeds the denominator's");
+                           Number(num_s[0]) + ": the numerator degree exceeds the denominator's");
   // Substitute s = c (1 - q) / (1 + q), q = z^-1, and multiply by (1 + q)^n, n the section order:
   //   n = 2: p2 s^2 + p1 s + p0 -> (p2 c^2 + p1 c + p0) + 2 (p0 - p2 c^2) q + (p2 c^2 - p1 c + p0)
   //   q^2, n = 1: p1 s + p0 -> (p1 c + p0) + (p0 - p1 c) q.
@@ -48,7 +46,7 @@ StatusOr<Biquad> TustinSection(const Eigen::Vector3d& num_s, const Eigen::Vector
   };
   const Eigen::Vector3d n = map(num_s), d = map(den_s);
   if (d[0] == 0.0 || !std::isfinite(d[0]))
-    return Status(StatusCode::kFailed, "the section has a pole at s = c = " + Num(c) +
+    return Status(StatusCode::kFailed, "the section has a pole at s = c = " + Number(c) +
                                            " rad/s, which the Tustin map sends to z = infinity");
   return Biquad{n[0] / d[0], n[1] / d[0], n[2] / d[0], d[1] / d[0], d[2] / d[0]};
 }
@@ -121,7 +119,7 @@ StatusOr<DiscreteTf> TustinTf(const ContinuousTf& tf, double sample_time_s, doub
   d.den = map(tf.den);
   if (d.den[0] == 0.0)
     return Status(StatusCode::kFailed,
-                  "a pole at s = c = " + Num(*c) + " rad/s is mapped to z = infinity");
+                  "a pole at s = c = " + Number(*c) + " rad/s is mapped to z = infinity");
   d.num /= d.den[0];
   d.den /= d.den[0];
   return d;

@@ -42,6 +42,6 @@ std::string PointField(const std::string& name, int k) {
   return name + ".values[" + std::to_string(k) + "]";
 }
 
-std::string AtHz(double freq_hz) { return "at " + DoubleText(freq_hz) + " Hz: "; }
+std::string AtHz(double freq_hz) { return "at " + Number(freq_hz) + " Hz: "; }
 
 }  // namespace servotune::mimo::internal

@@ -6,13 +6,11 @@
 
 #include <string>
 
-#include "frf/number_text.h"
 #include "servotune/sdk/frf.h"
 #include "servotune/sdk/status.h"
+#include "servotune/sdk/text.h"
 
 namespace servotune::mimo::internal {
-
-using frf::internal::DoubleText;
 
 // values is K x (outputs*inputs), K = freq_hz.size() >= min_points, outputs, inputs >= 1.
 Status CheckShape(const frf::Frf& f, const std::string& name, int min_points = 1);

@@ -27,10 +27,10 @@ StatusOr<frf::Frf> Sensitivity(const frf::Frf& loop) {
   for (int k = 0; k < loop.points(); ++k) {
     Eigen::PartialPivLU<Eigen::MatrixXcd> lu(identity + loop.at(k));
     if (!(lu.rcond() > kSingularRcond))
-      return InvalidArgument(
-          internal::PointField("loop", k),
-          internal::AtHz(loop.freq_hz[k]) + "I + L is singular (reciprocal condition number " +
-              internal::DoubleText(lu.rcond()) + "): a closed-loop pole on the grid");
+      return InvalidArgument(internal::PointField("loop", k),
+                             internal::AtHz(loop.freq_hz[k]) +
+                                 "I + L is singular (reciprocal condition number " +
+                                 Number(lu.rcond()) + "): a closed-loop pole on the grid");
     s.set(k, lu.inverse());
   }
   return s;

@@ -73,9 +73,8 @@ StatusOr<StaticDecoupling> StaticRealDecoupling(const frf::Frf& plant, double f0
   const double low = plant.freq_hz[0];
   const double high = plant.freq_hz[plant.points() - 1];
   if (!(f0_hz >= low && f0_hz <= high))
-    return InvalidArgument("f0_hz", internal::DoubleText(f0_hz) + " is outside the plant grid [" +
-                                        internal::DoubleText(low) + ", " +
-                                        internal::DoubleText(high) + "] Hz");
+    return InvalidArgument("f0_hz", Number(f0_hz) + " is outside the plant grid [" + Number(low) +
+                                        ", " + Number(high) + "] Hz");
   Eigen::Index nearest = 0;
   (plant.freq_hz.log() - std::log(f0_hz)).abs().minCoeff(&nearest);
   StaticDecoupling d = StaticRealDecoupling(plant.at(static_cast<int>(nearest)), method);

@@ -32,7 +32,7 @@ Eigen::Index FillInteractionMatrix(const Eigen::MatrixXcd& p, Eigen::MatrixXd* m
 
 Status ZeroDiagonal(const std::string& name, Eigen::Index col, const std::complex<double>& value) {
   return InvalidArgument(name + "(" + std::to_string(col) + "," + std::to_string(col) + ")",
-                         "diagonal entry of modulus " + internal::DoubleText(std::abs(value)) +
+                         "diagonal entry of modulus " + Number(std::abs(value)) +
                              ": the interaction matrix divides by it");
 }
 

@@ -141,7 +141,7 @@ StatusOr<GridMinimum> MinimumLociDistance(const frf::Frf& loop, Complex centre, 
   if (Status s = internal::CheckSquare(loop, "loop"); !s.ok()) return s;
   if (Status s = CheckFinite(loop, "loop"); !s.ok()) return s;
   if (!std::isfinite(radius) || radius < 0.0)
-    return InvalidArgument("radius", internal::DoubleText(radius) + " is not a finite radius >= 0");
+    return InvalidArgument("radius", Number(radius) + " is not a finite radius >= 0");
   return LociDistanceToCircle(CharacteristicLoci{loop.freq_hz, AllEigenvalues(loop)}, centre,
                               radius);
 }

@@ -152,11 +152,10 @@ void ToProto(const LoopMargins& margins, servotune::v1::Margins* proto) {
 
 StatusOr<MarginCircle> MarginCircleFrom(double gain_margin_db, double phase_margin_deg) {
   if (!std::isfinite(gain_margin_db) || gain_margin_db <= 0.0)
-    return InvalidArgument("gain_margin_db", internal::DoubleText(gain_margin_db) +
-                                                 " is not a positive finite dB value");
+    return InvalidArgument("gain_margin_db",
+                           Number(gain_margin_db) + " is not a positive finite dB value");
   if (!std::isfinite(phase_margin_deg) || phase_margin_deg <= 0.0 || phase_margin_deg >= 90.0)
-    return InvalidArgument("phase_margin_deg",
-                           internal::DoubleText(phase_margin_deg) + " is not in (0, 90) deg");
+    return InvalidArgument("phase_margin_deg", Number(phase_margin_deg) + " is not in (0, 90) deg");
   const double g = std::pow(10.0, gain_margin_db / 20.0);
   const double cos_phi = std::cos(phase_margin_deg / kDegPerRad);
   const double denominator = 2.0 * g * (g * cos_phi - 1.0);
@@ -166,8 +165,7 @@ StatusOr<MarginCircle> MarginCircleFrom(double gain_margin_db, double phase_marg
     const double gain_needed_db = -20.0 * std::log10(cos_phi);
     const double phase_allowed_deg = std::acos(1.0 / g) * kDegPerRad;
     return InvalidArgument("phase_margin_deg",
-                           internal::DoubleText(phase_margin_deg) + " deg with " +
-                               internal::DoubleText(gain_margin_db) +
+                           Number(phase_margin_deg) + " deg with " + Number(gain_margin_db) +
                                " dB gives g_m cos(Phi_m) <= 1: no circle meets both margins "
                                "(7.14-7.15); raise gain_margin_db above " +
                                Rounded(gain_needed_db) + " dB or lower phase_margin_deg below " +

@@ -19,8 +19,8 @@ StatusOr<Eigen::MatrixXcd> RelativeGainArray(const Eigen::MatrixXcd& g, const st
   Eigen::PartialPivLU<Eigen::MatrixXcd> lu(g);
   const double rcond = lu.rcond();
   if (!(rcond > kSingularRcond))
-    return InvalidArgument(name, "is singular (reciprocal condition number " +
-                                     internal::DoubleText(rcond) + "), the RGA is undefined");
+    return InvalidArgument(name, "is singular (reciprocal condition number " + Number(rcond) +
+                                     "), the RGA is undefined");
   // (1.9): Lambda = G o (G^-1)^T
   return Eigen::MatrixXcd(g.cwiseProduct(lu.inverse().transpose()));
 }

@@ -4,24 +4,16 @@
 #include <cstdio>
 #include <string>
 
+#include "servotune/sdk/text.h"
+
 namespace servotune::nlp {
 namespace {
-
-std::string Num(double v) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.17g", v);
-  return buffer;
-}
 
 // "(row, col)"; built with snprintf, as GCC 12 warns falsely (-Wrestrict) on "(" + std::string.
 std::string Entry(int row, int col) {
   char buffer[48];
   std::snprintf(buffer, sizeof buffer, "(%d, %d)", row, col);
   return buffer;
-}
-
-std::string Indexed(const char* name, int i) {
-  return std::string(name) + "[" + std::to_string(i) + "]";
 }
 
 // Bounds lower[i] <= upper[i], no NaN; either vector may be empty when `optional`.
@@ -37,20 +29,20 @@ Status ValidateBounds(const char* lower_name, const Eigen::VectorXd& lower, cons
   }
   for (int i = 0; i < lower.size(); ++i) {
     if (std::isnan(lower[i]) || lower[i] == HUGE_VAL) {
-      return InvalidArgument(Indexed(lower_name, i), Num(lower[i]) + " is not a lower bound");
+      return InvalidArgument(Indexed(lower_name, i), Number(lower[i]) + " is not a lower bound");
     }
   }
   for (int i = 0; i < upper.size(); ++i) {
     if (std::isnan(upper[i]) || upper[i] == -HUGE_VAL) {
-      return InvalidArgument(Indexed(upper_name, i), Num(upper[i]) + " is not an upper bound");
+      return InvalidArgument(Indexed(upper_name, i), Number(upper[i]) + " is not an upper bound");
     }
   }
   if (lower.size() == size && upper.size() == size) {
     for (int i = 0; i < size; ++i) {
       if (lower[i] > upper[i]) {
-        return InvalidArgument(
-            Indexed(lower_name, i),
-            Num(lower[i]) + " is greater than " + Indexed(upper_name, i) + " = " + Num(upper[i]));
+        return InvalidArgument(Indexed(lower_name, i), Number(lower[i]) + " is greater than " +
+                                                           Indexed(upper_name, i) + " = " +
+                                                           Number(upper[i]));
       }
     }
   }

@@ -72,6 +72,10 @@ Status SameGrid(const Frf& a, const Frf& b, std::string_view a_name = "a",
 // "<field>[k]".
 Status ValidateGrid(const Eigen::ArrayXd& freq_hz, std::string_view field = "freq_hz");
 
+// The index of the grid line nearest to f_hz > 0 in log f (a strictly increasing, positive grid:
+// the distance engineers read off a Bode plot), the first or last line for an f outside the grid.
+int NearestIndex(const Eigen::ArrayXd& freq_hz, double f_hz);
+
 // ---------------------------------------------------------------------------------------------
 // Protobuf conversion (servotune.v1.FrequencyResponse, row-major re/im[(k*outputs + o)*inputs + i])
 
