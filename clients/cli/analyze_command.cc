@@ -1,6 +1,7 @@
 // `servotune analyze --plant P --controller C [--rga-hz f1,f2] [--decouple-hz f] [--out res.json]`:
 // builds an AnalysisRequest from two FRF files (protobuf JSON, or CSV by the .csv extension), runs
-// the `analysis` plugin in-process and prints its summary; --out writes the full result as JSON.
+// the `analysis` plugin in-process and prints its outcome's report; --out writes the full result as
+// JSON.
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
@@ -100,12 +101,13 @@ int RunAnalyze(int argc, char** argv) {
   if (!result.ParseFromString(outcome.result)) {
     return Fail({StatusCode::kInternal, "the analysis plugin returned an unreadable result"});
   }
-  std::cout << result.report();
+  std::cout << result.outcome().report();
   if (cl->Has("out")) {
     if (Status s = WriteJsonFile(cl->Value("out"), result); !s.ok()) {
       return Fail(s.WithFieldPrefix("--out"));
     }
   }
+  if (Status s = DesignVerdict(result.outcome()); !s.ok()) return Fail(s);
   return 0;
 }
 

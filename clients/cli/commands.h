@@ -14,9 +14,11 @@ int RunCancel(int argc, char** argv);   // remote_commands.cc: cancel a request
 
 }  // namespace servotune::cli
 
+#include <optional>
 #include <string>
 
 #include "command_line.h"
+#include "servotune/v1/common.pb.h"
 
 namespace servotune::cli {
 
@@ -28,12 +30,16 @@ StatusOr<std::string> JsonToPayload(const std::string& message_type, const std::
 // The whole content of an input file; `field` names the option in the error ("--request").
 StatusOr<std::string> ReadInputFile(const std::string& path, const std::string& field);
 
-// A design result: as JSON to --out and then, if the result has a `report` text, that report to
-// stdout (what a person reads); without --out the JSON goes to stdout. A result whose top-level
-// `bool feasible` is false returns kInfeasible (exit 3) after it is written, with its
-// `explanation`.
+// A design result: as JSON to --out and then its DesignOutcome's report to stdout (what a person
+// reads); without --out the JSON goes to stdout. A result whose outcome is not feasible returns
+// kInfeasible (exit 3) after it is written, with the outcome's explanation. The verdict and the
+// report are read from the outcome alone (servotune/sdk/design_outcome.h: ReadOutcome).
 Status WriteResult(const CommandLine& cl, const std::string& message_type,
                    const std::string& bytes);
+
+// The verdict of a result's outcome: Ok when feasible (or when the result carries no outcome, as
+// only a test plugin's echo can), else kInfeasible with "the design is infeasible: <explanation>".
+Status DesignVerdict(const std::optional<v1::DesignOutcome>& outcome);
 
 // remote_commands.cc: `design <plugin> --server ...` after design_command.cc parsed the flags.
 int RunDesignRemote(const std::string& plugin, const CommandLine& cl);

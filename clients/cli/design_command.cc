@@ -6,9 +6,11 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "commands.h"
+#include "servotune/sdk/design_outcome.h"
 #include "servotune/sdk/json.h"
 #include "servotune/sdk/plugin_loader.h"
 
@@ -20,32 +22,6 @@ std::unique_ptr<google::protobuf::Message> NewMessage(const std::string& type) {
   if (d == nullptr) return nullptr;
   const auto* prototype = google::protobuf::MessageFactory::generated_factory()->GetPrototype(d);
   return prototype ? std::unique_ptr<google::protobuf::Message>(prototype->New()) : nullptr;
-}
-
-const google::protobuf::FieldDescriptor* StringField(const google::protobuf::Message& m,
-                                                     const char* name) {
-  const auto* f = m.GetDescriptor()->FindFieldByName(name);
-  return f != nullptr && f->type() == google::protobuf::FieldDescriptor::TYPE_STRING &&
-                 !f->is_repeated()
-             ? f
-             : nullptr;
-}
-
-// A result with a top-level `bool feasible` that is false is a design without a solution: the
-// result is still written (it says what failed and what to relax, in `explanation` when it has
-// one), and the command ends with kInfeasible (exit 3) so scripts see it.
-Status DesignVerdict(const google::protobuf::Message& m) {
-  const auto* feasible = m.GetDescriptor()->FindFieldByName("feasible");
-  if (feasible == nullptr || feasible->type() != google::protobuf::FieldDescriptor::TYPE_BOOL ||
-      feasible->is_repeated() || m.GetReflection()->GetBool(m, feasible)) {
-    return {};
-  }
-  std::string why = "the design is infeasible";
-  if (const auto* e = StringField(m, "explanation"); e != nullptr) {
-    const std::string text = m.GetReflection()->GetString(m, e);
-    if (!text.empty()) why += ": " + text;
-  }
-  return {StatusCode::kInfeasible, why, "feasible"};
 }
 
 // The result bytes as a message of its type.
@@ -69,26 +45,33 @@ StatusOr<std::string> ReadInputFile(const std::string& path, const std::string& 
   return ss.str();
 }
 
+Status DesignVerdict(const std::optional<v1::DesignOutcome>& outcome) {
+  if (!outcome || outcome->feasible()) return {};
+  std::string why = "the design is infeasible";
+  if (!outcome->explanation().empty()) why += ": " + outcome->explanation();
+  return {StatusCode::kInfeasible, why, "feasible"};
+}
+
 Status WriteResult(const CommandLine& cl, const std::string& message_type,
                    const std::string& bytes) {
-  // Parsed once: the JSON, the report and the verdict all read the same message (a resonant-filter
-  // result with spectra is tens of MB).
+  // The verdict and the report come from the DesignOutcome alone; the whole message is parsed
+  // only for the JSON.
+  auto outcome = ReadOutcome(bytes);
+  if (!outcome.ok()) return outcome.status();
   auto message = ParsePayload(message_type, bytes);
   if (!message.ok()) return message.status();
   auto json = ToJson(**message);
   if (!json.ok()) return json.status();
   if (!cl.Has("out")) {
     std::cout << *json << "\n";
-    return DesignVerdict(**message);
+    return DesignVerdict(*outcome);
   }
   std::ofstream f(cl.Value("out"));
   if (!(f << *json << "\n")) {
     return InvalidArgument("--out", "cannot write '" + cl.Value("out") + "'");
   }
-  if (const auto* report = StringField(**message, "report")) {
-    std::cout << (*message)->GetReflection()->GetString(**message, report);
-  }
-  return DesignVerdict(**message);
+  if (*outcome) std::cout << (*outcome)->report();
+  return DesignVerdict(*outcome);
 }
 
 StatusOr<std::string> JsonToPayload(const std::string& message_type, const std::string& json,

@@ -4,6 +4,8 @@
 #include <iomanip>
 #include <ostream>
 
+#include "servotune/sdk/matrix_proto.h"
+
 namespace servotune::sim {
 namespace {
 
@@ -13,16 +15,6 @@ int Order(const std::string& basis) {
   if (basis == "jerk") return 3;
   if (basis == "snap") return 4;
   return 0;
-}
-
-void WriteMatrix(const Eigen::MatrixXd& m, v1::RealMatrix* out) {
-  out->set_rows(static_cast<uint32_t>(m.rows()));
-  out->set_cols(static_cast<uint32_t>(m.cols()));
-  out->clear_data();
-  out->mutable_data()->Reserve(static_cast<int>(m.size()));
-  for (Eigen::Index r = 0; r < m.rows(); ++r) {
-    for (Eigen::Index c = 0; c < m.cols(); ++c) out->add_data(m(r, c));
-  }
 }
 
 StatusOr<Eigen::MatrixXd> ReadFeedforward(const v1::IlcResult& result, int rows, int cols) {
@@ -120,8 +112,8 @@ StatusOr<v1::IlcSimRun> RunIlcTrials(const SimulatedMachine& machine, const Tria
 
     v1::IlcRequest request = base;
     for (double v : theta) request.add_theta(v);
-    WriteMatrix(outcome->error, request.mutable_error());
-    if (options.mode == "lifted") WriteMatrix(feedforward, request.mutable_feedforward());
+    MatrixToProto(outcome->error, request.mutable_error());
+    if (options.mode == "lifted") MatrixToProto(feedforward, request.mutable_feedforward());
     auto result = designer(request);
     if (!result.ok()) return result.status();
     theta.assign(result->theta().begin(), result->theta().end());

@@ -44,8 +44,9 @@ StatusOr<v1::IlcResult> ParseResult(const std::string& bytes) {
   if (!result.ParseFromString(bytes)) {
     return Status(StatusCode::kInternal, "the result is not a valid servotune.v1.IlcResult");
   }
-  if (!result.feasible()) {
-    return Status(StatusCode::kInfeasible, "the update failed: " + result.explanation());
+  // The verdict from the DesignOutcome alone (what every client judges a design by).
+  if (!result.outcome().feasible()) {
+    return Status(StatusCode::kInfeasible, "the update failed: " + result.outcome().explanation());
   }
   return result;
 }

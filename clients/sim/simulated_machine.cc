@@ -7,12 +7,14 @@
 
 #include "servotune/sdk/lti/filters.h"
 #include "servotune/sdk/lti/state_space.h"
+#include "servotune/sdk/matrix_proto.h"
 #include "servotune/sdk/text.h"
 
 namespace servotune::sim {
 namespace {
 
-std::string Index(const std::string& field, int i) { return field + "[" + std::to_string(i) + "]"; }
+// A value as the simulator's messages quote it: printf's 17 significant digits ("-0.2" reads
+// "-0.20000000000000001", NaN "nan"), unlike the sdk's shortest Number.
 std::string Num(double v) { return Format("%.17g", v); }
 
 // The move polynomial p(tau) = 35 tau^4 - 84 tau^5 + 70 tau^6 - 20 tau^7 on [0, 1] (zero velocity,
@@ -26,14 +28,6 @@ double MoveShape(double tau, int order) {
     value += c * std::pow(tau, power - order);
   }
   return value;
-}
-
-void WriteMatrix(const Eigen::MatrixXd& m, v1::RealMatrix* out) {
-  out->set_rows(static_cast<uint32_t>(m.rows()));
-  out->set_cols(static_cast<uint32_t>(m.cols()));
-  for (Eigen::Index r = 0; r < m.rows(); ++r) {
-    for (Eigen::Index c = 0; c < m.cols(); ++c) out->add_data(m(r, c));
-  }
 }
 
 }  // namespace
@@ -80,7 +74,7 @@ StatusOr<SimulatedMachine> SimulatedMachine::Create(const v1::IlcSimPlant& plant
   Eigen::MatrixXd c_rate = Eigen::MatrixXd::Zero(ny, 2 * nm);
   for (int i = 0; i < nm; ++i) {
     const v1::IlcSimMode& mode = plant.modes(i);
-    const std::string field = Index("modes", i);
+    const std::string field = Indexed("modes", i);
     if (!(std::isfinite(mode.omega_hz()) && mode.omega_hz() >= 0.0)) {
       return InvalidArgument(field + ".omega_hz",
                              Num(mode.omega_hz()) + " is negative or not finite");
@@ -102,11 +96,11 @@ StatusOr<SimulatedMachine> SimulatedMachine::Create(const v1::IlcSimPlant& plant
     continuous.A(2 * i + 1, 2 * i) = -w * w;
     continuous.A(2 * i + 1, 2 * i + 1) = -2.0 * mode.zeta() * w;
     for (int u = 0; u < nu; ++u) {
-      if (!std::isfinite(mode.b(u))) return InvalidArgument(Index(field + ".b", u), "not finite");
+      if (!std::isfinite(mode.b(u))) return InvalidArgument(Indexed(field + ".b", u), "not finite");
       continuous.B(2 * i + 1, u) = mode.b(u);
     }
     for (int y = 0; y < ny; ++y) {
-      if (!std::isfinite(mode.c(y))) return InvalidArgument(Index(field + ".c", y), "not finite");
+      if (!std::isfinite(mode.c(y))) return InvalidArgument(Indexed(field + ".c", y), "not finite");
       continuous.C(y, 2 * i) = mode.c(y);
       c_rate(y, 2 * i + 1) = mode.c(y);
     }
@@ -130,7 +124,7 @@ StatusOr<SimulatedMachine> SimulatedMachine::Create(const v1::IlcSimPlant& plant
       continue;
     }
     auto k = FeedbackController(plant.feedback(i), ts);
-    if (!k.ok()) return k.status().WithFieldPrefix(Index("feedback", i));
+    if (!k.ok()) return k.status().WithFieldPrefix(Indexed("feedback", i));
     machine.feedback_.push_back(*k);
   }
   const v1::IlcSimReference& ref = plant.reference();
@@ -141,7 +135,7 @@ StatusOr<SimulatedMachine> SimulatedMachine::Create(const v1::IlcSimPlant& plant
   machine.samples_ = static_cast<int>(std::lround(ref.trial_length_s() / ts));
   for (int m = 0; m < ref.moves_size(); ++m) {
     const v1::IlcSimMove& move = ref.moves(m);
-    const std::string field = Index("reference.moves", m);
+    const std::string field = Indexed("reference.moves", m);
     if (static_cast<int>(move.output()) >= ny) {
       return InvalidArgument(field + ".output",
                              std::to_string(move.output()) + " is not below " + std::to_string(ny));
@@ -171,13 +165,13 @@ StatusOr<SimulatedMachine> SimulatedMachine::Create(const v1::IlcSimPlant& plant
   }
   for (int i = 0; i < ny; ++i) {
     if (!(std::isfinite(um.masses(i)) && um.masses(i) > 0.0)) {
-      return InvalidArgument(Index("update_model.masses", i),
+      return InvalidArgument(Indexed("update_model.masses", i),
                              Num(um.masses(i)) + " is not positive and finite");
     }
     for (const auto& [values, field] : {std::pair{&um.dampings(), "update_model.dampings"},
                                         std::pair{&um.stiffnesses(), "update_model.stiffnesses"}}) {
       if (!values->empty() && !(std::isfinite((*values)[i]) && (*values)[i] >= 0.0)) {
-        return InvalidArgument(Index(field, i), Num((*values)[i]) + " is negative or not finite");
+        return InvalidArgument(Indexed(field, i), Num((*values)[i]) + " is negative or not finite");
       }
     }
   }
@@ -287,9 +281,9 @@ v1::IlcRequest SimulatedMachine::BaseRequest(int orders) const {
         a = a_fine_ * a;
       }
       v1::IlcStateSpace* d = axis->mutable_discrete();
-      WriteMatrix(a, d->mutable_a());
-      WriteMatrix(b, d->mutable_b());
-      WriteMatrix(c_.row(i), d->mutable_c());
+      MatrixToProto(a, d->mutable_a());
+      MatrixToProto(b, d->mutable_b());
+      MatrixToProto(c_.row(i), d->mutable_c());
     }
     if (feedback_[i]) lti::ToProto(*feedback_[i], axis->mutable_feedback());
   }

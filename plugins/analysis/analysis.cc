@@ -1,42 +1,30 @@
+// The analysis plugin's method (analysis.h): the request read with its defaults (defaults.h), the
+// per-loop margins, the RGA, the characteristic loci with the Nyquist test, the decoupling, and
+// the report and DesignOutcome.
 #include "analysis.h"
 
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <sstream>
 
+#include "defaults.h"
+#include "servotune/sdk/design_outcome.h"
 #include "servotune/sdk/frf.h"
+#include "servotune/sdk/matrix_proto.h"
 #include "servotune/sdk/mimo/closed_loop.h"
 #include "servotune/sdk/mimo/decoupling.h"
 #include "servotune/sdk/mimo/interaction.h"
 #include "servotune/sdk/mimo/loci.h"
 #include "servotune/sdk/mimo/margins.h"
 #include "servotune/sdk/mimo/rga.h"
+#include "servotune/sdk/text.h"
 
 namespace servotune::analysis {
 namespace {
 
-constexpr double kDefaultCircleRadius = 0.5;  // H §4
-constexpr double kDefaultGainMarginDb = 4.0;  // M ch. 7
-constexpr double kDefaultPhaseMarginDeg = 20.0;
-
-void ToProto(const Eigen::MatrixXd& m, v1::RealMatrix* p) {
-  p->set_rows(static_cast<uint32_t>(m.rows()));
-  p->set_cols(static_cast<uint32_t>(m.cols()));
-  for (int r = 0; r < m.rows(); ++r)
-    for (int c = 0; c < m.cols(); ++c) p->add_data(m(r, c));
-}
-
-void ToProto(const Eigen::MatrixXcd& m, v1::ComplexMatrix* p) {
-  p->set_rows(static_cast<uint32_t>(m.rows()));
-  p->set_cols(static_cast<uint32_t>(m.cols()));
-  for (int r = 0; r < m.rows(); ++r) {
-    for (int c = 0; c < m.cols(); ++c) {
-      p->add_re(m(r, c).real());
-      p->add_im(m(r, c).imag());
-    }
-  }
-}
+struct Settings {
+  double radius, gm_db, pm_deg;
+};
 
 // sum |offdiag| / sum |diag|: how far from diagonal a square matrix is.
 double OffDiagonalRatio(const Eigen::MatrixXcd& m) {
@@ -45,31 +33,13 @@ double OffDiagonalRatio(const Eigen::MatrixXcd& m) {
   return diag > 0 ? (all - diag) / diag : std::numeric_limits<double>::infinity();
 }
 
-Status CheckParameter(double value, const char* field, bool allow_zero_default) {
-  if (!std::isfinite(value) || value < 0 || (!allow_zero_default && value == 0)) {
-    return InvalidArgument(field, std::to_string(value) + " must be finite and positive");
-  }
-  return {};
-}
-
 std::string FormatDb(double v) {
-  char buf[32];
   if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  std::snprintf(buf, sizeof buf, "%.2f", v);
-  return buf;
+  return Format("%.2f", v);
 }
 
-}  // namespace
-
-Status Analyze(const v1::AnalysisRequest& request, v1::AnalysisResult* result) {
-  if (!request.has_plant()) return InvalidArgument("plant", "is missing");
-  if (!request.has_controller()) return InvalidArgument("controller", "is missing");
-  auto plant = frf::FromProto(request.plant());
-  if (!plant.ok()) return plant.status().WithFieldPrefix("plant");
-  auto controller = frf::FromProto(request.controller());
-  if (!controller.ok()) return controller.status().WithFieldPrefix("controller");
-  const frf::Frf& p = *plant;
-  const frf::Frf& c = *controller;
+// The plant and controller, checked against each other.
+Status CheckLoop(const frf::Frf& p, const frf::Frf& c) {
   if (p.outputs != p.inputs) {
     return InvalidArgument("plant.inputs", std::to_string(p.outputs) + " outputs x " +
                                                std::to_string(p.inputs) +
@@ -83,48 +53,38 @@ Status Analyze(const v1::AnalysisRequest& request, v1::AnalysisResult* result) {
   }
   if (Status s = frf::SameGrid(p, c, "plant", "controller"); !s.ok()) return s;
   if (p.points() < 2) return InvalidArgument("plant.freq_hz", "needs at least 2 grid points");
+  return Status::Ok();
+}
 
-  const double radius =
-      request.circle_radius() > 0 ? request.circle_radius() : kDefaultCircleRadius;
-  const double gm_db =
-      request.gain_margin_db() > 0 ? request.gain_margin_db() : kDefaultGainMarginDb;
-  const double pm_deg =
-      request.phase_margin_deg() > 0 ? request.phase_margin_deg() : kDefaultPhaseMarginDeg;
-  if (Status s = CheckParameter(request.circle_radius(), "circle_radius", true); !s.ok()) return s;
-  if (Status s = CheckParameter(request.gain_margin_db(), "gain_margin_db", true); !s.ok())
-    return s;
-  if (Status s = CheckParameter(request.phase_margin_deg(), "phase_margin_deg", true); !s.ok()) {
-    return s;
+StatusOr<Settings> ReadSettings(const v1::AnalysisRequest& request) {
+  const RequestDefaults& d = kDefaults;
+  const char* requirement = "must be finite and positive";
+  auto positive = [](double v) { return v > 0; };
+  auto radius = CheckedOrDefault(request.circle_radius(), d.circle_radius, requirement, positive);
+  if (!radius.ok()) return radius.status();
+  auto gm = CheckedOrDefault(request.gain_margin_db(), d.gain_margin_db, requirement, positive);
+  if (!gm.ok()) return gm.status();
+  auto pm = CheckedOrDefault(request.phase_margin_deg(), d.phase_margin_deg, requirement, positive);
+  if (!pm.ok()) return pm.status();
+  const double f0 = request.decoupling_frequency_hz();  // 0: no decoupling
+  if (!std::isfinite(f0) || f0 < 0) {
+    return InvalidArgument("decoupling_frequency_hz", Number(f0) + " " + requirement);
   }
-  if (Status s = CheckParameter(request.decoupling_frequency_hz(), "decoupling_frequency_hz", true);
-      !s.ok()) {
-    return s;
-  }
-  auto circle = mimo::MarginCircleFrom(gm_db, pm_deg);
-  if (!circle.ok()) return circle.status();  // names gain_margin_db or phase_margin_deg itself
+  return Settings{*radius, *gm, *pm};
+}
 
+// Per loop l the margins of L_ll, the circle distance, the interaction around its crossover and
+// the Gershgorin clearance; crossovers_hz gets each loop's first gain crossover (0: none).
+Status LoopsToProto(const frf::Frf& p, const frf::Frf& c, const frf::Frf& loop,
+                    const Eigen::ArrayXd& interaction, const mimo::MarginCircle& circle,
+                    bool spectra, std::vector<double>* crossovers_hz, v1::AnalysisResult* result) {
   const int n = p.outputs;
-  const bool spectra = !request.omit_spectra();
-  auto loop = mimo::LoopGain(p, c);
-  if (!loop.ok()) return loop.status();
-  auto interaction = mimo::InteractionIndex(p);
-  if (!interaction.ok()) return interaction.status().WithFieldPrefix("plant");
   auto radii = mimo::GeneralizedGershgorinRadius(p, c);
   if (!radii.ok()) return radii.status();
   auto diagonal = mimo::DiagonalLoopGain(p, c);
   if (!diagonal.ok()) return diagonal.status();
-
-  result->Clear();
-  for (int k = 0; k < p.points(); ++k) result->add_freq_hz(p.freq_hz(k));
-  result->set_circle_sigma(circle->sigma);
-  result->set_circle_radius(circle->radius);
-  if (spectra) {
-    for (int k = 0; k < p.points(); ++k) result->add_interaction_index((*interaction)(k));
-  }
-
-  std::vector<double> crossovers_hz;
   for (int l = 0; l < n; ++l) {
-    auto margins = mimo::SisoMargins(*loop, l);
+    auto margins = mimo::SisoMargins(loop, l);
     if (!margins.ok()) return margins.status();
     v1::LoopAnalysis* la = result->add_loops();
     la->set_loop(static_cast<uint32_t>(l));
@@ -138,8 +98,7 @@ Status Analyze(const v1::AnalysisRequest& request, v1::AnalysisResult* result) {
       la->add_phase_crossovers_hz(x.freq_hz);
       la->add_gain_margins_db(x.margin);
     }
-    const Eigen::ArrayXcd l_ll = loop->entry(l, l);
-    auto distance = mimo::CircleDistance(p.freq_hz, l_ll, *circle);
+    auto distance = mimo::CircleDistance(p.freq_hz, loop.entry(l, l), circle);
     if (!distance.ok()) return distance.status();
     la->set_circle_distance(distance->value);
     la->set_circle_distance_hz(distance->freq_hz);
@@ -147,11 +106,11 @@ Status Analyze(const v1::AnalysisRequest& request, v1::AnalysisResult* result) {
 
     // Interaction around the crossover, where the thesis uses the Gershgorin bands (M 7.3).
     const double fc = margins->gain_crossings.empty() ? 0.0 : margins->gain_crossings[0].freq_hz;
-    crossovers_hz.push_back(fc);
+    crossovers_hz->push_back(fc);
     double max_lambda = 0.0;
     for (int k = 0; k < p.points(); ++k) {
       if (fc > 0 && p.freq_hz(k) >= fc / 2 && p.freq_hz(k) < 2 * fc) {
-        max_lambda = std::max(max_lambda, (*interaction)(k));
+        max_lambda = std::max(max_lambda, interaction(k));
       }
     }
     la->set_max_interaction_index(max_lambda);
@@ -165,8 +124,12 @@ Status Analyze(const v1::AnalysisRequest& request, v1::AnalysisResult* result) {
       for (int k = 0; k < p.points(); ++k) la->add_gershgorin_radius((*radii)(k, l));
     }
   }
+  return Status::Ok();
+}
 
-  // RGA at the requested frequencies, or at the first grid point and each loop's crossover.
+// The RGA at the requested frequencies, or at the first grid point and each loop's crossover.
+Status RgaToProto(const v1::AnalysisRequest& request, const frf::Frf& p,
+                  const std::vector<double>& crossovers_hz, v1::AnalysisResult* result) {
   std::vector<double> rga_hz(request.rga_frequencies_hz().begin(),
                              request.rga_frequencies_hz().end());
   if (rga_hz.empty()) {
@@ -175,7 +138,7 @@ Status Analyze(const v1::AnalysisRequest& request, v1::AnalysisResult* result) {
       if (fc > 0) rga_hz.push_back(fc);
   }
   for (size_t i = 0; i < rga_hz.size(); ++i) {
-    const std::string field = "rga_frequencies_hz[" + std::to_string(i) + "]";
+    const std::string field = Indexed("rga_frequencies_hz", static_cast<int>(i));
     Eigen::ArrayXd at(1);
     at(0) = rga_hz[i];
     if (!std::isfinite(rga_hz[i]) || rga_hz[i] < p.freq_hz(0) ||
@@ -190,18 +153,23 @@ Status Analyze(const v1::AnalysisRequest& request, v1::AnalysisResult* result) {
     if (!rga.ok()) return rga.status();
     v1::RgaAtFrequency* r = result->add_rga();
     r->set_frequency_hz(rga_hz[i]);
-    ToProto(*rga, r->mutable_rga());
+    MatrixToProto(*rga, r->mutable_rga());
     r->set_rga_number(mimo::RgaNumber(*rga));
   }
+  return Status::Ok();
+}
 
-  // Characteristic loci of L = P C and the generalized Nyquist test.
-  auto loci = mimo::TrackCharacteristicLoci(*loop);
+// Characteristic loci of L = P C and the generalized Nyquist test.
+Status LociToProto(const v1::AnalysisRequest& request, const frf::Frf& loop, double radius,
+                   bool spectra, v1::AnalysisResult* result) {
+  const int n = loop.outputs;
+  auto loci = mimo::TrackCharacteristicLoci(loop);
   if (!loci.ok()) return loci.status();
   mimo::GridMinimum closest = mimo::LociDistanceToPoint(*loci);
   v1::CharacteristicLoci* lp = result->mutable_loci();
   lp->set_count(static_cast<uint32_t>(n));
   if (spectra) {
-    for (int k = 0; k < p.points(); ++k) {
+    for (int k = 0; k < loop.points(); ++k) {
       for (int i = 0; i < n; ++i) {
         lp->add_re(loci->eigenvalues(k, i).real());
         lp->add_im(loci->eigenvalues(k, i).imag());
@@ -215,30 +183,34 @@ Status Analyze(const v1::AnalysisRequest& request, v1::AnalysisResult* result) {
   lp->set_outside_circle(closest.value >= radius);
   mimo::NyquistOptions nyquist_options;
   nyquist_options.open_loop_unstable_poles = request.open_loop_unstable_poles();
-  auto nyquist = mimo::NyquistStability(*loop, nyquist_options);
+  auto nyquist = mimo::NyquistStability(loop, nyquist_options);
   if (!nyquist.ok()) return nyquist.status();
   lp->set_encirclements(nyquist->encirclements);
   result->set_nyquist_stable(nyquist->stable);
   result->set_poles_at_origin(nyquist->poles_at_origin);
+  return Status::Ok();
+}
 
-  if (request.decoupling_frequency_hz() > 0) {
-    auto dec = mimo::StaticRealDecoupling(p, request.decoupling_frequency_hz());
-    if (!dec.ok()) return dec.status().WithFieldPrefix("decoupling_frequency_hz");
-    v1::Decoupling* d = result->mutable_decoupling();
-    d->set_frequency_hz(dec->freq_hz);
-    ToProto(dec->t_u, d->mutable_t_u());
-    ToProto(dec->t_y, d->mutable_t_y());
-    d->set_offdiagonal_ratio_before(OffDiagonalRatio(p.at(dec->index)));
-    d->set_offdiagonal_ratio_after(OffDiagonalRatio(dec->decoupled));
-  }
+Status DecouplingToProto(double f0_hz, const frf::Frf& p, v1::AnalysisResult* result) {
+  auto dec = mimo::StaticRealDecoupling(p, f0_hz);
+  if (!dec.ok()) return dec.status().WithFieldPrefix("decoupling_frequency_hz");
+  v1::Decoupling* d = result->mutable_decoupling();
+  d->set_frequency_hz(dec->freq_hz);
+  MatrixToProto(dec->t_u, d->mutable_t_u());
+  MatrixToProto(dec->t_y, d->mutable_t_y());
+  d->set_offdiagonal_ratio_before(OffDiagonalRatio(p.at(dec->index)));
+  d->set_offdiagonal_ratio_after(OffDiagonalRatio(dec->decoupled));
+  return Status::Ok();
+}
 
-  // The summary a person reads.
+// The summary a person reads.
+std::string Report(const Settings& settings, const v1::AnalysisResult& result) {
   std::ostringstream os;
-  char line[256];
   os << "loop  f_c[Hz]  PM@f_c[deg]  worst PM[deg] @ Hz   GM[dB] @ Hz        modulus @ Hz     "
         "circle("
-     << gm_db << " dB, " << pm_deg << " deg) @ Hz  lambda(f_c/2..2f_c)  Gershgorin @ Hz\n";
-  for (const auto& la : result->loops()) {
+     << settings.gm_db << " dB, " << settings.pm_deg
+     << " deg) @ Hz  lambda(f_c/2..2f_c)  Gershgorin @ Hz\n";
+  for (const auto& la : result.loops()) {
     const auto& m = la.margins();
     const double fc = la.gain_crossovers_hz_size() > 0 ? la.gain_crossovers_hz(0) : 0.0;
     const double pm_fc = la.phase_margins_deg_size() > 0 ? la.phase_margins_deg(0)
@@ -247,8 +219,7 @@ Status Analyze(const v1::AnalysisRequest& request, v1::AnalysisResult* result) {
     for (int i = 0; i < la.phase_margins_deg_size(); ++i) {
       if (la.phase_margins_deg(i) == m.phase_margin_deg()) worst_pm_hz = la.gain_crossovers_hz(i);
     }
-    std::snprintf(
-        line, sizeof line,
+    os << Format(
         "%-4s  %7.2f  %11s  %7s @ %7.2f  %6s @ %7.2f  %6.3f @ %7.2f  %+8.3f @ %7.2f         "
         "%8.3f       %+7.3f @ %.2f\n",
         la.name().empty() ? std::to_string(la.loop() + 1).c_str() : la.name().c_str(), fc,
@@ -256,38 +227,93 @@ Status Analyze(const v1::AnalysisRequest& request, v1::AnalysisResult* result) {
         FormatDb(m.gain_margin_db()).c_str(), m.phase_crossover_hz(), m.modulus_margin(),
         m.modulus_margin_hz(), la.circle_distance(), la.circle_distance_hz(),
         la.max_interaction_index(), la.gershgorin_clearance(), la.gershgorin_clearance_hz());
-    os << line;
   }
-  for (const auto& r : result->rga()) {
-    std::snprintf(line, sizeof line, "RGA at %.2f Hz: |diag| =", r.frequency_hz());
-    os << line;
+  for (const auto& r : result.rga()) {
+    os << Format("RGA at %.2f Hz: |diag| =", r.frequency_hz());
     for (uint32_t i = 0; i < r.rga().rows(); ++i) {
       const int idx = static_cast<int>(i * r.rga().cols() + i);
-      std::snprintf(line, sizeof line, " %.3f", std::hypot(r.rga().re(idx), r.rga().im(idx)));
-      os << line;
+      os << Format(" %.3f", std::hypot(r.rga().re(idx), r.rga().im(idx)));
     }
-    std::snprintf(line, sizeof line, ", RGA number %.3f\n", r.rga_number());
-    os << line;
+    os << Format(", RGA number %.3f\n", r.rga_number());
   }
-  std::snprintf(line, sizeof line,
-                "characteristic loci: min |1 + lambda| = %.3f at %.2f Hz (locus %u): %s the "
-                "%.2f circle\n",
-                lp->min_distance_to_minus_one(), lp->min_distance_hz(),
-                lp->min_distance_locus() + 1, lp->outside_circle() ? "outside" : "INSIDE", radius);
-  os << line;
-  std::snprintf(line, sizeof line,
-                "generalized Nyquist: %d encirclements of -1, %d integrators, closed loop %s\n",
-                nyquist->encirclements, nyquist->poles_at_origin,
-                nyquist->stable ? "stable" : "UNSTABLE");
-  os << line;
-  if (result->has_decoupling()) {
-    std::snprintf(
-        line, sizeof line, "static decoupling at %.2f Hz: off-diagonal ratio %.3f -> %.3f\n",
-        result->decoupling().frequency_hz(), result->decoupling().offdiagonal_ratio_before(),
-        result->decoupling().offdiagonal_ratio_after());
-    os << line;
+  const v1::CharacteristicLoci& lp = result.loci();
+  os << Format(
+      "characteristic loci: min |1 + lambda| = %.3f at %.2f Hz (locus %u): %s the %.2f circle\n",
+      lp.min_distance_to_minus_one(), lp.min_distance_hz(), lp.min_distance_locus() + 1,
+      lp.outside_circle() ? "outside" : "INSIDE", settings.radius);
+  os << Format("generalized Nyquist: %d encirclements of -1, %d integrators, closed loop %s\n",
+               lp.encirclements(), result.poles_at_origin(),
+               result.nyquist_stable() ? "stable" : "UNSTABLE");
+  if (result.has_decoupling()) {
+    os << Format("static decoupling at %.2f Hz: off-diagonal ratio %.3f -> %.3f\n",
+                 result.decoupling().frequency_hz(), result.decoupling().offdiagonal_ratio_before(),
+                 result.decoupling().offdiagonal_ratio_after());
   }
-  result->set_report(os.str());
+  return os.str();
+}
+
+// An analysis has no design to fail: feasible, the report, and the margins as they are (after
+// only; nothing was designed, so no before).
+void FillOutcome(const Settings& settings, v1::AnalysisResult* result) {
+  v1::DesignOutcome* outcome = result->mutable_outcome();
+  outcome->set_feasible(true);
+  outcome->set_report(Report(settings, *result));
+  for (const v1::LoopAnalysis& la : result->loops()) {
+    const std::string scope = la.name().empty() ? std::to_string(la.loop() + 1) : la.name();
+    AddMetric(outcome, "gain_margin", "dB", kNoBefore, la.margins().gain_margin_db(),
+              v1::Metric::HIGHER, scope);
+    AddMetric(outcome, "phase_margin", "deg", kNoBefore, la.margins().phase_margin_deg(),
+              v1::Metric::HIGHER, scope);
+    AddMetric(outcome, "modulus_margin", "", kNoBefore, la.margins().modulus_margin(),
+              v1::Metric::HIGHER, scope);
+  }
+  AddMetric(outcome, "loci_distance", "", kNoBefore, result->loci().min_distance_to_minus_one(),
+            v1::Metric::HIGHER);
+}
+
+}  // namespace
+
+Status Analyze(const v1::AnalysisRequest& request, v1::AnalysisResult* result) {
+  if (!request.has_plant()) return InvalidArgument("plant", "is missing");
+  if (!request.has_controller()) return InvalidArgument("controller", "is missing");
+  auto plant = frf::FromProto(request.plant());
+  if (!plant.ok()) return plant.status().WithFieldPrefix("plant");
+  auto controller = frf::FromProto(request.controller());
+  if (!controller.ok()) return controller.status().WithFieldPrefix("controller");
+  const frf::Frf& p = *plant;
+  const frf::Frf& c = *controller;
+  if (Status s = CheckLoop(p, c); !s.ok()) return s;
+  StatusOr<Settings> settings = ReadSettings(request);
+  if (!settings.ok()) return settings.status();
+  auto circle = mimo::MarginCircleFrom(settings->gm_db, settings->pm_deg);
+  if (!circle.ok()) return circle.status();  // names gain_margin_db or phase_margin_deg itself
+
+  const bool spectra = !request.omit_spectra();
+  auto loop = mimo::LoopGain(p, c);
+  if (!loop.ok()) return loop.status();
+  auto interaction = mimo::InteractionIndex(p);
+  if (!interaction.ok()) return interaction.status().WithFieldPrefix("plant");
+
+  result->Clear();
+  for (int k = 0; k < p.points(); ++k) result->add_freq_hz(p.freq_hz(k));
+  result->set_circle_sigma(circle->sigma);
+  result->set_circle_radius(circle->radius);
+  if (spectra) {
+    for (int k = 0; k < p.points(); ++k) result->add_interaction_index((*interaction)(k));
+  }
+  std::vector<double> crossovers_hz;
+  if (Status s = LoopsToProto(p, c, *loop, *interaction, *circle, spectra, &crossovers_hz, result);
+      !s.ok()) {
+    return s;
+  }
+  if (Status s = RgaToProto(request, p, crossovers_hz, result); !s.ok()) return s;
+  if (Status s = LociToProto(request, *loop, settings->radius, spectra, result); !s.ok()) return s;
+  if (request.decoupling_frequency_hz() > 0) {
+    if (Status s = DecouplingToProto(request.decoupling_frequency_hz(), p, result); !s.ok()) {
+      return s;
+    }
+  }
+  FillOutcome(*settings, result);
   return {};
 }
 

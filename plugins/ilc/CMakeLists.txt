@@ -1,5 +1,8 @@
-# The ilc method as a library (tests, benchmarks, the simulator's checks) and as a plugin.
+# The ilc method as a library (tests, benchmarks, the simulator's checks) and as a plugin:
+# request.cc (reading and validation, defaults.h), the differentiators, the process sensitivity,
+# the two updates, and ilc.cc (one update with its result, report and outcome).
 add_library(servotune_ilc_method STATIC
+  request.cc
   differentiator.cc
   process_sensitivity.cc
   basis_update.cc

@@ -109,8 +109,8 @@ struct ModeShapeEstimate {
 ModeShapeEstimate EstimateModeShape(const ModeShapeCost& cost, const ModeShapeOptions& options);
 
 // The whole design: validates the request (errors name the field, e.g. "t_y.data[3]"), then
-// fills the result. A design whose notches cannot meet the circle has feasible = false and an
-// explanation; the Status is still ok.
+// fills the result (design.cc). A design whose notches cannot meet the circle has
+// outcome.feasible = false and an explanation; the Status is still ok.
 Status Design(const v1::ModeShapeRequest& request, v1::ModeShapeResult* result,
               const plugin::Context& context = plugin::Context());
 

@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 
 #include "servotune/sdk/text.h"
@@ -16,12 +15,6 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kFamilyPerformance = 0;
 // The true violation (relative units) an accepted CCP iterate may have.
 constexpr double kSlackTolerance = 1e-6;
-
-std::string Printf(const char* format, double a, double b, double c, double d) {
-  char buf[160];
-  std::snprintf(buf, sizeof buf, format, a, b, c, d);
-  return buf;
-}
 
 // The entries of `all` at `index`.
 Eigen::ArrayXcd Gather(const Eigen::ArrayXcd& all, const std::vector<int>& index) {
@@ -385,7 +378,7 @@ StatusOr<AxisDesign> DesignAxis(const AxisProblem& problem, const AxisOptions& o
     // s < -kSlackTolerance: the true constraints hold strictly, whatever the solver's accuracy.
     result.feasible = summary.feasible && x[2] < -kSlackTolerance;
     result.x = x.head<2>();
-    result.note = Printf("s %+.3e  rho %.6g  eta %.6g  (%g CCP iterations)", x[2], x[0], x[1],
+    result.note = Format("s %+.3e  rho %.6g  eta %.6g  (%d CCP iterations)", x[2], x[0], x[1],
                          summary.iterations);
     return result;
   };
@@ -421,7 +414,7 @@ StatusOr<AxisDesign> DesignAxis(const AxisProblem& problem, const AxisOptions& o
     design.eta = design.bisection.front().eta;
     design.slack = design.bisection.front().slack;
   }
-  design.bisection_report = summary.FullReport();
+  design.bisection_summary = std::move(summary);
   design.time_s = Seconds(start);
   return design;
 }

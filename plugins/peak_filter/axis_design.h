@@ -102,7 +102,7 @@ struct AxisDesign {
   double alpha_infeasible = 0.0;  // alpha_ng
   double slack = 0.0;             // final s
   std::vector<BisectionRecord> bisection;
-  std::string bisection_report;  // ccp::BisectionSummary::FullReport
+  ccp::BisectionSummary bisection_summary;  // its FullReport is the bisection table
   int solver_iterations = 0;
   double solver_time_s = 0.0;
   int conic_solves = 0;

@@ -1,6 +1,8 @@
 # The resonant-filter method (DESIGN.md §3.2) as a library (tests, benchmark, the request generator)
-# and as a plugin.
-add_library(servotune_resonant_filter_method STATIC resonant_filter.cc hdd_benchmark.cc)
+# and as a plugin: request.cc (reading and validation, defaults.h), resonant_design.cc and
+# resonant_filter.cc (the method), explanation.cc, result.cc (the result, report and outcome).
+add_library(servotune_resonant_filter_method STATIC
+  request.cc resonant_design.cc resonant_filter.cc explanation.cc result.cc hdd_benchmark.cc)
 target_include_directories(servotune_resonant_filter_method PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(servotune_resonant_filter_method PRIVATE ${SERVOTUNE_WARNINGS})
 target_link_libraries(servotune_resonant_filter_method PUBLIC servotune_sdk)

@@ -16,9 +16,9 @@
 namespace servotune::resonant_filter {
 
 // Validates the request (errors name the field, e.g. "cases[3].g_vcm.re[17]"), designs F_p and F_v
-// and fills result. A design that stops without a feasible point sets result->feasible() = false
-// with an explanation and returns Ok. `context` reports progress per CCP iteration and is polled
-// for cancellation.
+// and fills result. A design that stops without a feasible point sets result->outcome().feasible()
+// = false with an explanation and returns Ok. `context` reports progress per CCP iteration and is
+// polled for cancellation.
 Status Design(const v1::ResonantFilterRequest& request, v1::ResonantFilterResult* result,
               const plugin::Context& context = plugin::Context());
 

@@ -337,8 +337,8 @@ TEST(IlcDesign, NamesParametersWithPhysicalUnits) {
   EXPECT_EQ(result.feedforward().cols(), 20u);
   EXPECT_EQ(result.basis_functions().rows(), 2u);
   EXPECT_TRUE(result.monotonic());
-  EXPECT_TRUE(result.feasible());
-  EXPECT_FALSE(result.report().empty());
+  EXPECT_TRUE(result.outcome().feasible());
+  EXPECT_FALSE(result.outcome().report().empty());
 }
 
 TEST(IlcDesign, RejectsBadInputNamingTheField) {

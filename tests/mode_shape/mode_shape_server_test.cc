@@ -45,7 +45,7 @@ TEST(ModeShapeServer, DesignOverTheBusMatchesTheLocalRun) {
   ASSERT_TRUE(ParseJson(ReadFile(dir.File("remote.json")), &from_bus).ok());
   ASSERT_TRUE(ParseJson(ReadFile(dir.File("local.json")), &from_local).ok());
   ASSERT_EQ(from_bus.modes_size(), 3);
-  EXPECT_TRUE(from_bus.feasible());
+  EXPECT_TRUE(from_bus.outcome().feasible());
   // Deterministic for the seed: the same directions and notches (timings aside).
   ASSERT_EQ(from_local.modes_size(), 3);
   for (int i = 0; i < 3; ++i) {

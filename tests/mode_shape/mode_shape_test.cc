@@ -182,7 +182,7 @@ Status* Beam2x2::status_ = nullptr;
 TEST_F(Beam2x2, FindsTheThreeResonancesThatEnterTheCircle) {
   ASSERT_TRUE(status_->ok()) << status_->ToString();
   ASSERT_EQ(truth_->size(), 3u);
-  ASSERT_EQ(result_->modes_size(), 3) << result_->report();
+  ASSERT_EQ(result_->modes_size(), 3) << result_->outcome().report();
   for (int i = 0; i < 3; ++i) {
     // The peak lies between grid lines 0.35 % apart; the background moves it a little.
     EXPECT_NEAR(result_->modes(i).frequency_hz(), (*truth_)[i].frequency_hz,
@@ -234,8 +234,8 @@ TEST_F(Beam2x2, TrueModalTermLeavesTheSecondColumnOfHTByMoreThan20Db) {
 TEST_F(Beam2x2, DirectionalNotchesMeetTheCircleAndNoNotchesDoNot) {
   ASSERT_TRUE(status_->ok());
   EXPECT_LT(result_->loci_distance_before(), 0.5);
-  EXPECT_GE(result_->loci_distance_after(), 0.5 * (1 - 1e-9)) << result_->report();
-  EXPECT_TRUE(result_->feasible()) << result_->explanation();
+  EXPECT_GE(result_->loci_distance_after(), 0.5 * (1 - 1e-9)) << result_->outcome().report();
+  EXPECT_TRUE(result_->outcome().feasible()) << result_->outcome().explanation();
   EXPECT_EQ(result_->notch_order_directional(), 6u);
   EXPECT_EQ(result_->notch_order_conventional(), 12u);
   EXPECT_EQ(result_->conventional_notches_size(), 6);
@@ -283,7 +283,7 @@ TEST_F(Beam2x2, WithOnePercentNoiseAnglesWithinTwoDegrees) {
   AddNoise(noisy.mutable_plant(), 2014);
   v1::ModeShapeResult result;
   ASSERT_TRUE(Design(noisy, &result).ok());
-  ASSERT_EQ(result.modes_size(), 3) << result.report();
+  ASSERT_EQ(result.modes_size(), 3) << result.outcome().report();
   for (int i = 0; i < 3; ++i) {
     EXPECT_NEAR(result.modes(i).angles_deg(0), (*truth_)[i].angles_deg[0], 2.0) << "mode " << i;
   }
@@ -293,8 +293,8 @@ TEST_F(Beam2x2, SameSeedSameResultAndTheSeedIsRecorded) {
   v1::ModeShapeResult again;
   ASSERT_TRUE(Design(*request_, &again).ok());
   v1::ModeShapeResult a = *result_;
-  a.clear_report();
-  again.clear_report();
+  a.mutable_outcome()->clear_report();
+  again.mutable_outcome()->clear_report();
   a.clear_solve_time_s();
   again.clear_solve_time_s();
   for (auto* r : {&a, &again}) {
@@ -304,9 +304,9 @@ TEST_F(Beam2x2, SameSeedSameResultAndTheSeedIsRecorded) {
       m.mutable_refinement()->clear_solve_time_s();
       m.mutable_refinement()->clear_full_report();
     }
-    r->mutable_tuning()->clear_solve_time_s();
-    r->mutable_tuning()->clear_full_report();
-    r->mutable_tuning()->clear_message();
+    r->mutable_outcome()->mutable_solver()->clear_solve_time_s();
+    r->mutable_outcome()->mutable_solver()->clear_full_report();
+    r->mutable_outcome()->mutable_solver()->clear_message();
   }
   google::protobuf::util::MessageDifferencer differencer;
   std::string differences;
@@ -315,7 +315,7 @@ TEST_F(Beam2x2, SameSeedSameResultAndTheSeedIsRecorded) {
   EXPECT_EQ(result_->seed(), 1u);
   EXPECT_EQ(result_->population(), 100u);
   EXPECT_EQ(result_->generations(), 20u);
-  EXPECT_NE(result_->report().find("seed 1"), std::string::npos);
+  EXPECT_NE(result_->outcome().report().find("seed 1"), std::string::npos);
   // Another seed: another search path, the same directions.
   v1::ModeShapeRequest other = *request_;
   other.mutable_ga()->set_seed(99);
@@ -403,8 +403,8 @@ TEST(ModeShapeCli, ExampleRequestThroughTheCli) {
   v1::ModeShapeResult result;
   ASSERT_TRUE(ReadJsonFile(out, &result).ok());
   EXPECT_EQ(result.modes_size(), 3);
-  EXPECT_TRUE(result.feasible());
-  EXPECT_NE(result.report().find("Directional notch filters"), std::string::npos);
+  EXPECT_TRUE(result.outcome().feasible());
+  EXPECT_NE(result.outcome().report().find("Directional notch filters"), std::string::npos);
 }
 
 struct BadInput {

@@ -35,7 +35,7 @@ void Run(benchmark::State& state, const servotune::v1::PeakFilterRequest& reques
   servotune::v1::PeakFilterResult result;
   for (auto _ : state) {
     const servotune::Status s = servotune::peak_filter::DesignPeakFilters(request, &result);
-    if (!s.ok() || !result.feasible()) state.SkipWithError("design failed");
+    if (!s.ok() || !result.outcome().feasible()) state.SkipWithError("design failed");
     benchmark::DoNotOptimize(result);
   }
   int ccp = 0, conic = 0;

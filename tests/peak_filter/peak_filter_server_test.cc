@@ -40,7 +40,7 @@ TEST(PeakFilterServer, DesignOverTheBusEqualsTheLocalDesign) {
   v1::PeakFilterResult from_server, from_local;
   ASSERT_TRUE(ParseJson(ReadFile(dir.File("remote.json")), &from_server).ok());
   ASSERT_TRUE(ParseJson(ReadFile(dir.File("local.json")), &from_local).ok());
-  ASSERT_TRUE(from_server.feasible());
+  ASSERT_TRUE(from_server.outcome().feasible());
   ASSERT_EQ(from_server.axes_size(), 1);
   // The same deterministic computation on both sides (only the timings differ).
   EXPECT_EQ(from_server.axes(0).rho(), from_local.axes(0).rho());

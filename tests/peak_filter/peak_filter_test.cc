@@ -354,7 +354,7 @@ TEST(PeakFilter, XAxisDesignMeetsTheAcceptance) {
   v1::PeakFilterResult result;
   const Status status = peak_filter::DesignPeakFilters(request, &result);
   ASSERT_TRUE(status.ok()) << status.ToString();
-  ASSERT_TRUE(result.feasible()) << result.explanation();
+  ASSERT_TRUE(result.outcome().feasible()) << result.outcome().explanation();
   ASSERT_EQ(result.axes_size(), 1);
   const v1::PeakFilterAxis& x = result.axes(0);
   EXPECT_EQ(x.axis(), 0u);
@@ -411,7 +411,7 @@ TEST(PeakFilter, TheBalancedStageHasBothConstraintsActive) {
   v1::PeakFilterResult result;
   const Status status = peak_filter::DesignPeakFilters(request, &result);
   ASSERT_TRUE(status.ok()) << status.ToString();
-  ASSERT_TRUE(result.feasible()) << result.explanation();
+  ASSERT_TRUE(result.outcome().feasible()) << result.outcome().explanation();
   ASSERT_EQ(result.axes_size(), 1);
   const v1::PeakFilterAxis& x = result.axes(0);
   EXPECT_EQ(x.axis(), 0u);
@@ -449,7 +449,7 @@ TEST(PeakFilter, BruteForceSearchDoesNotBeatTheDesign) {
   request.set_omit_log(true);
   v1::PeakFilterResult result;
   ASSERT_TRUE(peak_filter::DesignPeakFilters(request, &result).ok());
-  ASSERT_TRUE(result.feasible());
+  ASSERT_TRUE(result.outcome().feasible());
   const v1::PeakFilterAxis& x = result.axes(0);
   const Stage s = ReadStage(request);
   const double g = std::pow(10, 4.0 / 20), phi = 20 * kPi / 180;
@@ -499,7 +499,7 @@ TEST(PeakFilter, TheGershgorinBandLimitsTheXDesign) {
   request.add_gershgorin_band(100);
   request.add_gershgorin_band(101);
   ASSERT_TRUE(peak_filter::DesignPeakFilters(request, &without_band).ok());
-  ASSERT_TRUE(with_band.feasible() && without_band.feasible());
+  ASSERT_TRUE(with_band.outcome().feasible() && without_band.outcome().feasible());
   const v1::PeakFilterAxis &a = with_band.axes(0), &b = without_band.axes(0);
   EXPECT_EQ(b.max_interaction_index(), 0.0);  // the band is empty
   const double tolerance = 1.01;
@@ -541,7 +541,7 @@ TEST(PeakFilter, TheXLoopAloneIsLimitedByTheCircle) {
   v1::PeakFilterResult result;
   const Status status = peak_filter::DesignPeakFilters(request, &result);
   ASSERT_TRUE(status.ok()) << status.ToString();
-  ASSERT_TRUE(result.feasible()) << result.explanation();
+  ASSERT_TRUE(result.outcome().feasible()) << result.outcome().explanation();
   const v1::PeakFilterAxis& x = result.axes(0);
   EXPECT_EQ(x.frequency_hz(), 6.5);
   EXPECT_EQ(x.max_interaction_index(), 0.0);
@@ -571,7 +571,7 @@ TEST(PeakFilter, DisturbanceSpectrumGivesTheSameDesignAsTheErrorSpectrum) {
   *request.mutable_disturbance_spectrum() = d;
   v1::PeakFilterResult from_d;
   ASSERT_TRUE(peak_filter::DesignPeakFilters(request, &from_d).ok());
-  ASSERT_TRUE(from_d.feasible());
+  ASSERT_TRUE(from_d.outcome().feasible());
   EXPECT_NEAR(from_d.axes(0).alpha(), from_e.axes(0).alpha(), 1e-6 * from_e.axes(0).alpha());
   EXPECT_NEAR(from_d.axes(0).rho(), from_e.axes(0).rho(), 1e-5 * from_e.axes(0).rho());
   EXPECT_NEAR(from_d.axes(0).eta(), from_e.axes(0).eta(), 1e-5 * from_e.axes(0).eta());
@@ -582,10 +582,11 @@ TEST(PeakFilter, NativeAndIpoptAgreeWithinTheBisectionTolerance) {
   request.set_omit_log(true);
   v1::PeakFilterResult native, ipopt;
   ASSERT_TRUE(peak_filter::DesignPeakFilters(request, &native).ok());
-  request.set_solver("ipopt");
+  request.set_backend(v1::CONIC_BACKEND_IPOPT);
   const Status s = peak_filter::DesignPeakFilters(request, &ipopt);
   ASSERT_TRUE(s.ok()) << s.ToString();
-  ASSERT_TRUE(native.feasible() && ipopt.feasible()) << ipopt.explanation();
+  ASSERT_TRUE(native.outcome().feasible() && ipopt.outcome().feasible())
+      << ipopt.outcome().explanation();
   const auto &a = native.axes(0), &b = ipopt.axes(0);
   EXPECT_LE(std::max(a.alpha(), b.alpha()) / std::min(a.alpha(), b.alpha()), 1.01);
   EXPECT_NEAR(a.rho(), b.rho(), 0.01 * a.rho());
@@ -600,8 +601,8 @@ TEST(PeakFilter, AllSixAxesAtOnce) {
   v1::PeakFilterResult result;
   const Status status = peak_filter::DesignPeakFilters(request, &result);
   ASSERT_TRUE(status.ok()) << status.ToString();
-  ASSERT_EQ(result.axes_size(), 6) << result.report();
-  EXPECT_TRUE(result.feasible()) << result.explanation();
+  ASSERT_EQ(result.axes_size(), 6) << result.outcome().report();
+  EXPECT_TRUE(result.outcome().feasible()) << result.outcome().explanation();
   const Stage stage = ReadStage(request);
   for (const auto& axis : result.axes()) {
     EXPECT_TRUE(axis.feasible()) << axis.name() << ": " << axis.explanation();
@@ -609,7 +610,7 @@ TEST(PeakFilter, AllSixAxesAtOnce) {
     // The initial filter held fixed is never beyond the bracket [alpha_ok, alpha_ng].
     EXPECT_GT(axis.alpha_infeasible(), axis.alpha_initial_filter()) << axis.name();
     // alpha_max held: the axis' report line says so.
-    const std::string line = ReportLine(result.report(), axis.name());
+    const std::string line = ReportLine(result.outcome().report(), axis.name());
     EXPECT_EQ(std::isinf(axis.alpha_infeasible()),
               line.find("alpha at alpha_max") != std::string::npos)
         << line;
@@ -634,7 +635,7 @@ TEST(PeakFilter, AllSixAxesAtOnce) {
     EXPECT_GT(axis.after().upper_gain_margin_db(), 0) << axis.name();
     EXPECT_GT(axis.after().lower_gain_margin_db(), 0) << axis.name();
     EXPECT_EQ(axis.after().conditionally_stable(),
-              ReportBlock(result.report(), axis.name())
+              ReportBlock(result.outcome().report(), axis.name())
                       .find("conditionally stable: a gain "
                             "reduction of") != std::string::npos)
         << axis.name();
@@ -646,7 +647,7 @@ TEST(PeakFilter, AllSixAxesAtOnce) {
   const ClosedLoops loops = Close(request, stage, result);
   EXPECT_NEAR(result.loci_distance_after(), loops.loci_after, 1e-9);
   EXPECT_GT(loops.loci_after, 0);
-  std::cout << result.report().substr(0, result.report().find("  bisection"));
+  std::cout << result.outcome().report().substr(0, result.outcome().report().find("  bisection"));
 
   // An independent MIMO stability check: the filters add no encirclements of the origin by
   // det(I + P C F) over det(I + P C). F is stable and minimum phase and ~1 below and above the
@@ -706,13 +707,13 @@ TEST(PeakFilter, MarginsTheLoopAlreadyViolatesGiveExitCode3AndTheExplanation) {
             3);
   v1::PeakFilterResult result;
   ASSERT_TRUE(ParseJson(Slurp(out), &result).ok());
-  EXPECT_FALSE(result.feasible());
+  EXPECT_FALSE(result.outcome().feasible());
   ASSERT_EQ(result.axes_size(), 1);
   EXPECT_FALSE(result.axes(0).feasible());
-  EXPECT_NE(result.explanation().find("circle (7.20) fails already without a filter"),
+  EXPECT_NE(result.outcome().explanation().find("circle (7.20) fails already without a filter"),
             std::string::npos)
-      << result.explanation();
-  EXPECT_NE(result.explanation().find("smaller margins"), std::string::npos);
+      << result.outcome().explanation();
+  EXPECT_NE(result.outcome().explanation().find("smaller margins"), std::string::npos);
   // The initial checks say where: the circle fails near the crossover.
   bool circle_fails = false;
   for (const auto& c : result.axes(0).initial_checks())
@@ -732,7 +733,7 @@ TEST(PeakFilter, AnInfeasibleInitialFilterIsReportedAndRecoveredFrom) {
   request.set_eta_init(0.01);
   v1::PeakFilterResult result;
   ASSERT_TRUE(peak_filter::DesignPeakFilters(request, &result).ok());
-  ASSERT_TRUE(result.feasible()) << result.explanation();
+  ASSERT_TRUE(result.outcome().feasible()) << result.outcome().explanation();
   const v1::PeakFilterAxis& x = result.axes(0);
   int failing = 0;
   for (const auto& c : x.initial_checks()) {
@@ -747,7 +748,7 @@ TEST(PeakFilter, AnInfeasibleInitialFilterIsReportedAndRecoveredFrom) {
   EXPECT_LE(std::max(x.alpha(), reference.axes(0).alpha()) /
                 std::min(x.alpha(), reference.axes(0).alpha()),
             1.01);
-  EXPECT_NE(result.report().find("the initial filter was infeasible"), std::string::npos);
+  EXPECT_NE(result.outcome().report().find("the initial filter was infeasible"), std::string::npos);
   CheckAxis(request, ReadStage(request), x);
 }
 
@@ -796,7 +797,9 @@ TEST(PeakFilter, BadInputIsRejectedNamingTheField) {
       {"beta <= 1", [](v1::PeakFilterRequest* r) { r->set_beta(0.5); }, "beta"},
       {"eta_init above rho_init / beta", [](v1::PeakFilterRequest* r) { r->set_eta_init(0.008); },
        "eta_init"},
-      {"unknown solver", [](v1::PeakFilterRequest* r) { r->set_solver("mosek"); }, "solver"},
+      {"unknown backend",
+       [](v1::PeakFilterRequest* r) { r->set_backend(static_cast<v1::ConicBackend>(7)); },
+       "backend"},
       {"one-sided band", [](v1::PeakFilterRequest* r) { r->add_gershgorin_band(0.5); },
        "gershgorin_band"},
       {"phase margin 95", [](v1::PeakFilterRequest* r) { r->set_phase_margin_deg(95); },

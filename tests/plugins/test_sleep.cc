@@ -30,6 +30,9 @@ Status Sleep(const v1::TestSleepRequest& request, v1::TestSleepResult* result,
   result->set_slept_ms(static_cast<uint32_t>(
       std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - start).count()));
   result->set_reports(reports);
+  result->mutable_outcome()->set_feasible(true);
+  result->mutable_outcome()->set_report("test_sleep: slept " + std::to_string(result->slept_ms()) +
+                                        " ms, " + std::to_string(reports) + " progress reports\n");
   return Status::Ok();
 }
 

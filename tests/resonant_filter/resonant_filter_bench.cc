@@ -27,7 +27,7 @@ const v1::ResonantFilterRequest& Request() {
   return request;
 }
 
-void RunDesign(benchmark::State& state, v1::ResonantBackend backend, bool full_grid) {
+void RunDesign(benchmark::State& state, v1::ConicBackend backend, bool full_grid) {
   v1::ResonantFilterRequest request = Request();
   request.set_backend(backend);
   request.set_full_grid(full_grid);
@@ -55,17 +55,17 @@ void RunDesign(benchmark::State& state, v1::ResonantBackend backend, bool full_g
                               : 0;
   state.counters["worst_e_before_nm"] = result.worst_error_before_m() * 1e9;
   state.counters["worst_e_after_nm"] = result.worst_error_after_m() * 1e9;
-  state.SetLabel(result.ccp_termination());
+  state.SetLabel(result.outcome().solver().termination());
 }
 
 void BM_DesignScreened(benchmark::State& state) {
-  RunDesign(state, v1::RESONANT_BACKEND_NATIVE, false);
+  RunDesign(state, v1::CONIC_BACKEND_NATIVE, false);
 }
 void BM_DesignFullGrid(benchmark::State& state) {
-  RunDesign(state, v1::RESONANT_BACKEND_NATIVE, true);
+  RunDesign(state, v1::CONIC_BACKEND_NATIVE, true);
 }
 void BM_DesignIpoptScreened(benchmark::State& state) {
-  RunDesign(state, v1::RESONANT_BACKEND_IPOPT, false);
+  RunDesign(state, v1::CONIC_BACKEND_IPOPT, false);
 }
 BENCHMARK(BM_DesignScreened)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_DesignFullGrid)->Unit(benchmark::kMillisecond)->Iterations(1);

@@ -54,7 +54,7 @@ TEST(ResonantFilterServer, DesignOverTheBusMatchesTheLocalDesign) {
   v1::ResonantFilterResult from_server, from_local;
   ASSERT_TRUE(ParseJson(testing::ReadFile(dir.File("remote.json")), &from_server).ok());
   ASSERT_TRUE(ParseJson(testing::ReadFile(dir.File("local.json")), &from_local).ok());
-  EXPECT_TRUE(from_server.feasible());
+  EXPECT_TRUE(from_server.outcome().feasible());
   ASSERT_EQ(from_server.cases_size(), full ? 9 : 2);
   EXPECT_LT(from_server.worst_error_after_m(), from_server.worst_error_before_m());
   // The same deterministic computation in both places: identical filters and figures.

@@ -166,7 +166,7 @@ class HddDesign : public ::testing::Test {
     result_ = new v1::ResonantFilterResult;
     Status s = Design(*request_, result_);
     ASSERT_TRUE(s.ok()) << s.ToString();
-    std::printf("%s\n", result_->report().c_str());
+    std::printf("%s\n", result_->outcome().report().c_str());
   }
   static void TearDownTestSuite() {
     delete request_;
@@ -249,7 +249,7 @@ TEST(ResonantFilter, NominalCasePeaksAreTheReferencePeaksInOrder) {
 
 // (6.14) at every grid point of every case, with L recomputed from the returned terms.
 TEST_F(HddDesign, EveryConstraintHoldsAtEveryGridPoint) {
-  ASSERT_TRUE(result().feasible()) << result().explanation();
+  ASSERT_TRUE(result().outcome().feasible()) << result().outcome().explanation();
   const ArrayXd f = Grid();
   const double ts = request().sample_time_s();
   ASSERT_EQ(result().filters_size(), 2);
@@ -315,7 +315,8 @@ TEST_F(HddDesign, WorstErrorFallsAndTheRmsFallsInEveryCase) {
 }
 
 TEST_F(HddDesign, CcpConvergesMonotonically) {
-  EXPECT_EQ(result().ccp_termination(), "converged") << result().ccp_report();
+  EXPECT_EQ(result().outcome().solver().termination(), "converged")
+      << result().outcome().solver().full_report();
   double previous = result().worst_error_before_m();
   int accepted = 0;
   for (const auto& it : result().ccp_log()) {
@@ -389,7 +390,7 @@ TEST(ResonantFilter, RmsOnAThinnedGridIsTheFullGridRms) {
     thinned->set_omit_spectra(true);
     v1::ResonantFilterResult result;
     ASSERT_TRUE(Design(*thinned, &result).ok());
-    ASSERT_TRUE(result.feasible()) << result.explanation();
+    ASSERT_TRUE(result.outcome().feasible()) << result.outcome().explanation();
     const ArrayXcd fp = FilterFromTerms(result.filters(0), f, full->sample_time_s());
     const ArrayXcd fv = FilterFromTerms(result.filters(1), f, full->sample_time_s());
     for (int c = 0; c < 3; ++c) {
@@ -447,13 +448,15 @@ TEST(ResonantFilter, NativeAndIpoptGiveTheSameDesignOnAThinnedGrid) {
   for (double f : {6660.0, 3300.0, 2200.0}) request->add_frequencies_hz(f);
   v1::ResonantFilterResult native, ipopt;
   ASSERT_TRUE(Design(*request, &native).ok());
-  request->set_backend(v1::RESONANT_BACKEND_IPOPT);
+  request->set_backend(v1::CONIC_BACKEND_IPOPT);
   ASSERT_TRUE(Design(*request, &ipopt).ok());
-  std::printf("native: %s\nipopt:  %s\n", native.ccp_report().substr(0, 120).c_str(),
-              ipopt.ccp_report().substr(0, 120).c_str());
-  ASSERT_TRUE(native.feasible() && ipopt.feasible()) << ipopt.explanation();
-  EXPECT_EQ(native.ccp_termination(), "converged");
-  EXPECT_EQ(ipopt.ccp_termination(), "converged");
+  std::printf("native: %s\nipopt:  %s\n",
+              native.outcome().solver().full_report().substr(0, 120).c_str(),
+              ipopt.outcome().solver().full_report().substr(0, 120).c_str());
+  ASSERT_TRUE(native.outcome().feasible() && ipopt.outcome().feasible())
+      << ipopt.outcome().explanation();
+  EXPECT_EQ(native.outcome().solver().termination(), "converged");
+  EXPECT_EQ(ipopt.outcome().solver().termination(), "converged");
   EXPECT_LT(native.worst_error_after_m(), 0.8 * native.worst_error_before_m());
   // The designs: the worst error (the objective -gamma = -max|e|_before / max|e|_after), the
   // filter terms and the filters' FRFs on the grid.
@@ -494,7 +497,7 @@ TEST(ResonantFilter, PztOnlyDesignLeavesTheVcmFilterAtOne) {
   request->set_phase_condition(false);
   v1::ResonantFilterResult result;
   ASSERT_TRUE(Design(*request, &result).ok());
-  ASSERT_TRUE(result.feasible()) << result.explanation();
+  ASSERT_TRUE(result.outcome().feasible()) << result.outcome().explanation();
   ASSERT_EQ(result.filters_size(), 2);
   EXPECT_EQ(result.filters(1).actuator(), "vcm");
   double pzt_action = 0;
@@ -544,7 +547,7 @@ TEST(ResonantFilter, SmallSyntheticDesignImprovesTheWorstError) {
   v1::ResonantFilterResult result;
   Status s = Design(request, &result);
   ASSERT_TRUE(s.ok()) << s.ToString();
-  EXPECT_TRUE(result.feasible());
+  EXPECT_TRUE(result.outcome().feasible());
   EXPECT_FALSE(result.frequencies_identified());
   EXPECT_LT(result.worst_error_after_m(), result.worst_error_before_m());
 }
@@ -631,7 +634,7 @@ TEST(ResonantFilter, GeneratedRequestThroughTheCli) {
             0);
   v1::ResonantFilterResult result;
   ASSERT_TRUE(ParseJson(Slurp(out), &result).ok());
-  EXPECT_TRUE(result.feasible());
+  EXPECT_TRUE(result.outcome().feasible());
   ASSERT_EQ(result.cases_size(), 2);
   EXPECT_EQ(result.cases(1).name(), "case 4");
   EXPECT_LT(result.worst_error_after_m(), result.worst_error_before_m());
@@ -647,7 +650,7 @@ TEST(ResonantFilter, GeneratedRequestThroughTheCli) {
             0);
   v1::ResonantFilterResult example;
   ASSERT_TRUE(ParseJson(Slurp(example_out), &example).ok());
-  EXPECT_TRUE(example.feasible());
+  EXPECT_TRUE(example.outcome().feasible());
   EXPECT_EQ(example.cases_size(), 3);
   EXPECT_LT(example.worst_error_after_m(), example.worst_error_before_m());
 }
