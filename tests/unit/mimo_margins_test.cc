@@ -1,4 +1,6 @@
-// SISO margins from FRF data against closed forms of analytic loops, and the circle condition of
+// SISO margins from FRF data against closed forms of analytic loops (every crossing, the delay
+// margin, the upper and lower gain margins of a conditionally stable loop), the margins of the
+// characteristic loci of a coupled loop whose eigenvalues are known, and the circle condition of
 // M 7.14-7.15 against its geometry.
 #include <gtest/gtest.h>
 
@@ -8,6 +10,7 @@
 #include <numbers>
 #include <vector>
 
+#include "servotune/sdk/mimo/loci.h"
 #include "servotune/sdk/mimo/margins.h"
 #include "servotune/v1/common.pb.h"
 
@@ -59,6 +62,12 @@ std::vector<double> Roots(const std::function<double(double)>& g, double f_lo, d
 }
 
 C At(const Loop& loop, double f_hz) { return loop(C(0.0, 2.0 * kPi * f_hz)); }
+
+// The delay margin of a gain crossover at f_hz with phase margin pm_deg, written out from its
+// definition: the lag that turns L(j w_c) onto -1 is pm_deg, or 360 deg + pm_deg when negative.
+double DelayMarginS(double pm_deg, double f_hz) {
+  return (pm_deg >= 0.0 ? pm_deg : pm_deg + 360.0) * kPi / 180.0 / (2.0 * kPi * f_hz);
+}
 
 TEST(MimoMargins, IntegratorFirstOrderLoopMatchesClosedForm) {
   // L = k / (s (s + a)): |L| = 1 at w_c^2 = (sqrt(a^4 + 4 k^2) - a^2) / 2, PM = 90 - atan(w_c / a),
@@ -136,6 +145,8 @@ TEST(MimoMargins, MultipleCrossingsAllReportedAndWorstChosen) {
     EXPECT_NEAR(m->gain_crossings[i].freq_hz, gain_roots[i], 1e-6 * gain_roots[i]);
     const double pm = std::arg(-At(loop, gain_roots[i])) * 180.0 / kPi;  // 180 + arg L, wrapped
     EXPECT_NEAR(m->gain_crossings[i].margin, pm, margin_tolerance);
+    EXPECT_NEAR(m->gain_crossings[i].delay_margin_s, DelayMarginS(pm, gain_roots[i]),
+                margin_tolerance / (360.0 * gain_roots[i]));
     if (std::abs(pm) < std::abs(worst_pm)) {
       worst_pm = pm;
       worst_pm_hz = gain_roots[i];
@@ -160,6 +171,136 @@ TEST(MimoMargins, MultipleCrossingsAllReportedAndWorstChosen) {
   EXPECT_NEAR(m->gain_margin_db, worst_gm, margin_tolerance);
 }
 
+TEST(MimoMargins, IntegratorWithADelayHasTheClosedFormDelayMargin) {
+  // L = (w_c / s) e^{-s T}: |L| = 1 exactly at w_c, arg L = -90 deg - w T, so PM = 90 deg - w_c T
+  // and the delay margin is the delay still to add, pi / (2 w_c) - T. The phase passes
+  // -180 deg - m 360 deg at w_m = (pi/2 + 2 pi m) / T, i.e. f_m = (1/4 + m) / T, every one with
+  // |L| = w_c / w_m < 1: upper gain margins 20 log10(w_m / w_c), no lower one.
+  const double fc = 20.0, delay = 2e-3, wc = 2.0 * kPi * fc;
+  const Loop loop = [&](C s) { return wc / s * std::exp(-s * delay); };
+  const Eigen::ArrayXd f = LogGrid(0.1, 2000.0, 40000);
+  auto m = SisoMargins(f, Evaluate(loop, f));
+  ASSERT_TRUE(m.ok()) << m.status().ToString();
+  ASSERT_EQ(m->gain_crossings.size(), 1u);
+  EXPECT_NEAR(m->gain_crossover_hz, fc, 1e-9 * fc);  // a power law: interpolated exactly
+  const double pm_deg = 90.0 - wc * delay * 180.0 / kPi;
+  EXPECT_NEAR(m->phase_margin_deg, pm_deg, 1e-6);
+  const double dm_s = kPi / (2.0 * wc) - delay;
+  EXPECT_NEAR(m->gain_crossings[0].delay_margin_s, dm_s, 1e-10);
+  EXPECT_NEAR(m->delay_margin_s, dm_s, 1e-10);
+  EXPECT_EQ(m->delay_margin_hz, m->gain_crossover_hz);
+
+  ASSERT_EQ(m->phase_crossings.size(), 4u);  // 125, 625, 1125, 1625 Hz below 2 kHz
+  for (size_t i = 0; i < m->phase_crossings.size(); ++i) {
+    const double fm = (0.25 + static_cast<double>(i)) / delay;
+    EXPECT_NEAR(m->phase_crossings[i].freq_hz, fm, 1e-6 * fm);
+    EXPECT_NEAR(m->phase_crossings[i].margin, 20.0 * std::log10(fm / fc), 1e-6);
+  }
+  EXPECT_NEAR(m->upper_gain_margin_db, 20.0 * std::log10(0.25 / delay / fc), 1e-6);
+  EXPECT_NEAR(m->upper_phase_crossover_hz, 0.25 / delay, 1e-6 * 0.25 / delay);
+  EXPECT_TRUE(std::isinf(m->lower_gain_margin_db));
+  EXPECT_FALSE(m->ConditionallyStable());
+}
+
+TEST(MimoMargins, ConditionallyStableLoopHasBothGainMargins) {
+  // L = k (s + a)^2 / (s^3 (1 + s/b)^2): arg L = -270 deg + 2 atan(w/a) - 2 atan(w/b), which is
+  // -180 deg where atan(w/a) - atan(w/b) = 45 deg, i.e. w^2 - (b - a) w + a b = 0. The lower root
+  // has |L| > 1 (a gain reduction by 20 log10 |L| puts L on -1: conditionally stable), the upper
+  // one |L| < 1 (the usual gain margin).
+  const double k = 200.0, a = 10.0, b = 1000.0;  // [rad/s]
+  const Loop loop = [&](C s) {
+    return k * (s + a) * (s + a) / (s * s * s * (1.0 + s / b) * (1.0 + s / b));
+  };
+  const double root = std::sqrt((b - a) * (b - a) - 4.0 * a * b);
+  const double w_lower = ((b - a) - root) / 2.0, w_upper = ((b - a) + root) / 2.0;
+  const auto gain = [&](double w) {
+    return k * (w * w + a * a) / (w * w * w * (1.0 + w * w / (b * b)));
+  };
+  const double lower_db = 20.0 * std::log10(gain(w_lower));
+  const double upper_db = -20.0 * std::log10(gain(w_upper));
+  ASSERT_GT(lower_db, 0.0);
+  ASSERT_GT(upper_db, 0.0);
+
+  const double f_lo = 0.02, f_hi = 20000.0;
+  const Eigen::ArrayXd f = LogGrid(f_lo, f_hi, 60000);
+  auto m = SisoMargins(f, Evaluate(loop, f));
+  ASSERT_TRUE(m.ok()) << m.status().ToString();
+  ASSERT_EQ(m->phase_crossings.size(), 2u);
+  EXPECT_NEAR(m->phase_crossings[0].freq_hz, w_lower / (2.0 * kPi), 1e-6 * w_lower);
+  EXPECT_NEAR(m->phase_crossings[0].margin, -lower_db, 1e-6);
+  EXPECT_NEAR(m->phase_crossings[1].freq_hz, w_upper / (2.0 * kPi), 1e-6 * w_upper);
+  EXPECT_NEAR(m->phase_crossings[1].margin, upper_db, 1e-6);
+  EXPECT_NEAR(m->lower_gain_margin_db, lower_db, 1e-6);
+  EXPECT_NEAR(m->lower_phase_crossover_hz, w_lower / (2.0 * kPi), 1e-6 * w_lower);
+  EXPECT_NEAR(m->upper_gain_margin_db, upper_db, 1e-6);
+  EXPECT_NEAR(m->upper_phase_crossover_hz, w_upper / (2.0 * kPi), 1e-6 * w_upper);
+  EXPECT_TRUE(m->ConditionallyStable());
+
+  // One gain crossover between the two; reference by bisection on the analytic |L|.
+  const std::vector<double> gain_roots =
+      Roots([&](double fh) { return std::log(gain(2.0 * kPi * fh)); }, f_lo, f_hi);
+  ASSERT_EQ(gain_roots.size(), 1u);
+  ASSERT_EQ(m->gain_crossings.size(), 1u);
+  const double wc = 2.0 * kPi * gain_roots[0];
+  const double pm_deg = -90.0 + 2.0 * (std::atan(wc / a) - std::atan(wc / b)) * 180.0 / kPi;
+  EXPECT_NEAR(m->gain_crossover_hz, gain_roots[0], 1e-6 * gain_roots[0]);
+  EXPECT_NEAR(m->phase_margin_deg, pm_deg, 1e-6);
+  EXPECT_NEAR(m->delay_margin_s, DelayMarginS(pm_deg, gain_roots[0]), 1e-6 / (360.0 * wc));
+}
+
+TEST(MimoMargins, LociOfACoupledLoopHaveTheMarginsOfItsEigenvalues) {
+  // L(j w) = T diag(l_1, l_2) T^-1 with a constant real T: the loop is fully coupled, but its
+  // eigenvalues are exactly l_1 and l_2, so each tracked locus must have the closed-form margins
+  // of one of them. l_1 = k / (s (s + a) (s + b)) (ThirdOrderLoop above), l_2 = (w_c / s) e^{-s T}.
+  const double k = 1500.0, a = 5.0, b = 40.0, fc = 20.0, delay = 2e-3, wc = 2.0 * kPi * fc;
+  const Loop l1 = [&](C s) { return k / (s * (s + a) * (s + b)); };
+  const Loop l2 = [&](C s) { return wc / s * std::exp(-s * delay); };
+  const Eigen::ArrayXd f = LogGrid(0.011, 2000.0, 40000);
+  Eigen::Matrix2cd t, t_inv;
+  t << 1.0, 0.5, -0.3, 1.0;
+  t_inv = t.inverse();
+  frf::Frf loop(f, 2, 2);
+  for (int i = 0; i < f.size(); ++i) {
+    Eigen::Matrix2cd d = Eigen::Matrix2cd::Zero();
+    d(0, 0) = At(l1, f[i]);
+    d(1, 1) = At(l2, f[i]);
+    loop.set(i, t * d * t_inv);
+  }
+  auto loci = TrackCharacteristicLoci(loop);
+  ASSERT_TRUE(loci.ok()) << loci.status().ToString();
+  auto margins = LociMargins(*loci);
+  ASSERT_TRUE(margins.ok()) << margins.status().ToString();
+  ASSERT_EQ(margins->size(), 2u);
+  // Which locus is l_1: the one that starts at l_1's value.
+  const int first = std::abs(loci->eigenvalues(0, 0) - At(l1, f[0])) <
+                            std::abs(loci->eigenvalues(0, 1) - At(l1, f[0]))
+                        ? 0
+                        : 1;
+  const LoopMargins& m1 = (*margins)[first];
+  const LoopMargins& m2 = (*margins)[1 - first];
+
+  ASSERT_EQ(m1.phase_crossings.size(), 1u);
+  EXPECT_NEAR(m1.upper_gain_margin_db, 20.0 * std::log10(a * b * (a + b) / k), 1e-5);
+  EXPECT_NEAR(m1.upper_phase_crossover_hz, std::sqrt(a * b) / (2.0 * kPi), 1e-6);
+  EXPECT_FALSE(m1.ConditionallyStable());
+  ASSERT_EQ(m1.gain_crossings.size(), 1u);
+  double x = 1.0;  // |l_1| = 1: x (x + a^2)(x + b^2) = k^2 in x = w^2, by Newton
+  for (int it = 0; it < 100; ++it)
+    x -= (x * (x + a * a) * (x + b * b) - k * k) /
+         ((x + a * a) * (x + b * b) + x * (x + b * b) + x * (x + a * a));
+  const double w1 = std::sqrt(x);
+  const double pm1 = 90.0 - (std::atan(w1 / a) + std::atan(w1 / b)) * 180.0 / kPi;
+  EXPECT_NEAR(m1.gain_crossover_hz, w1 / (2.0 * kPi), 1e-6);
+  EXPECT_NEAR(m1.phase_margin_deg, pm1, 1e-5);
+  EXPECT_NEAR(m1.delay_margin_s, DelayMarginS(pm1, w1 / (2.0 * kPi)), 1e-5 / (360.0 * w1));
+
+  ASSERT_EQ(m2.gain_crossings.size(), 1u);
+  EXPECT_NEAR(m2.gain_crossover_hz, fc, 1e-6 * fc);
+  EXPECT_NEAR(m2.delay_margin_s, kPi / (2.0 * wc) - delay, 1e-9);
+  EXPECT_NEAR(m2.upper_gain_margin_db, 20.0 * std::log10(0.25 / delay / fc), 1e-5);
+  ASSERT_EQ(m2.phase_crossings.size(), 4u);
+}
+
 TEST(MimoMargins, NoCrossingGivesInfiniteMargins) {
   // |L| < 1 everywhere and the phase stays above -180 deg.
   const Loop loop = [](C s) { return 0.5 / (1.0 + s / 10.0); };
@@ -170,6 +311,10 @@ TEST(MimoMargins, NoCrossingGivesInfiniteMargins) {
   EXPECT_TRUE(m->phase_crossings.empty());
   EXPECT_EQ(m->gain_margin_db, std::numeric_limits<double>::infinity());
   EXPECT_EQ(m->phase_margin_deg, std::numeric_limits<double>::infinity());
+  EXPECT_EQ(m->delay_margin_s, std::numeric_limits<double>::infinity());
+  EXPECT_EQ(m->upper_gain_margin_db, std::numeric_limits<double>::infinity());
+  EXPECT_EQ(m->lower_gain_margin_db, std::numeric_limits<double>::infinity());
+  EXPECT_FALSE(m->ConditionallyStable());
   EXPECT_GT(m->modulus_margin, 1.0);
 
   servotune::v1::Margins proto;

@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <numbers>
+#include <string>
+#include <utility>
 
 #include "mimo/assignment.h"
 #include "mimo/check.h"
@@ -120,6 +122,16 @@ StatusOr<CharacteristicLoci> TrackCharacteristicLoci(const frf::Frf& loop) {
       loci.eigenvalues(k, locus) = z(k, eigenvalue_of_locus[locus]);
   }
   return loci;
+}
+
+StatusOr<std::vector<LoopMargins>> LociMargins(const CharacteristicLoci& loci) {
+  std::vector<LoopMargins> margins;
+  for (Eigen::Index i = 0; i < loci.eigenvalues.cols(); ++i) {
+    StatusOr<LoopMargins> locus = SisoMargins(loci.freq_hz, loci.eigenvalues.col(i));
+    if (!locus.ok()) return locus.status().WithFieldPrefix("loci[" + std::to_string(i) + "]");
+    margins.push_back(std::move(locus).value());
+  }
+  return margins;
 }
 
 GridMinimum LociDistanceToCircle(const CharacteristicLoci& loci, Complex centre, double radius) {

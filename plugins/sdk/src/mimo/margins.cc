@@ -37,6 +37,13 @@ Status CheckLoop(const Eigen::ArrayXd& freq_hz, const Eigen::ArrayXcd& loop) {
   return Status::Ok();
 }
 
+// The delay that turns L(j w_c) onto -1 at a gain crossover of phase margin pm_deg: the lag
+// pm_deg, or 360 deg + pm_deg for a negative margin, at w_c = 2 pi f_c [s].
+double DelayMargin(double pm_deg, double freq_hz) {
+  const double lag_deg = pm_deg >= 0.0 ? pm_deg : pm_deg + 360.0;
+  return lag_deg / kDegPerRad / (2.0 * kPi * freq_hz);
+}
+
 const Crossing* Worst(const std::vector<Crossing>& crossings) {
   const Crossing* worst = nullptr;
   for (const Crossing& c : crossings)
@@ -86,8 +93,10 @@ StatusOr<LoopMargins> SisoMargins(const Eigen::ArrayXd& freq_hz, const Eigen::Ar
     if ((log_gain[k] > 0.0) != (log_gain[k + 1] > 0.0)) {
       const double t = log_gain[k] / (log_gain[k] - log_gain[k + 1]);
       const double phase_at = phase[k] + t * (phase[k + 1] - phase[k]);
-      m.gain_crossings.push_back({std::exp(log_f[k] + t * dx),
-                                  WrapDeg(phase_at * kDegPerRad + 180.0), static_cast<int>(k)});
+      const double freq_at = std::exp(log_f[k] + t * dx);
+      const double pm_deg = WrapDeg(phase_at * kDegPerRad + 180.0);
+      m.gain_crossings.push_back(
+          {freq_at, pm_deg, static_cast<int>(k), DelayMargin(pm_deg, freq_at)});
     }
     // Phase crossovers: every level -pi + 2 pi m passed between phase[k] and phase[k+1].
     const double level_k = LevelBelow(phase[k]);
@@ -99,7 +108,7 @@ StatusOr<LoopMargins> SisoMargins(const Eigen::ArrayXd& freq_hz, const Eigen::Ar
       const double t = (crossing_phase - phase[k]) / (phase[k + 1] - phase[k]);
       const double log_gain_at = log_gain[k] + t * (log_gain[k + 1] - log_gain[k]);
       m.phase_crossings.push_back(
-          {std::exp(log_f[k] + t * dx), -kDbPerNeper * log_gain_at, static_cast<int>(k)});
+          {std::exp(log_f[k] + t * dx), -kDbPerNeper * log_gain_at, static_cast<int>(k), 0.0});
     }
   }
   // Two levels in one interval come out in level order; keep the list in frequency order.
@@ -120,6 +129,12 @@ StatusOr<LoopMargins> SisoMargins(const Eigen::ArrayXd& freq_hz, const Eigen::Ar
   if (const Crossing* worst = Worst(m.gain_crossings)) {
     m.phase_margin_deg = worst->margin;
     m.gain_crossover_hz = worst->freq_hz;
+  }
+  for (const Crossing& c : m.gain_crossings) {
+    if (c.delay_margin_s < m.delay_margin_s) {
+      m.delay_margin_s = c.delay_margin_s;
+      m.delay_margin_hz = c.freq_hz;
+    }
   }
   Eigen::Index at = 0;
   m.modulus_margin = (loop + 1.0).abs().minCoeff(&at);

@@ -6,9 +6,11 @@
 
 #include <Eigen/Dense>
 #include <complex>
+#include <vector>
 
 #include "servotune/sdk/frf.h"
 #include "servotune/sdk/mimo/grid_minimum.h"
+#include "servotune/sdk/mimo/margins.h"
 #include "servotune/sdk/status.h"
 
 namespace servotune::mimo {
@@ -32,6 +34,15 @@ StatusOr<CharacteristicLoci> TrackCharacteristicLoci(const frf::Frf& loop);
 
 // min over k, i of |lambda_i(j w_k) - point| and where (channel = locus).
 GridMinimum LociDistanceToPoint(const CharacteristicLoci& loci, Complex point = {-1.0, 0.0});
+
+// The margins of each tracked locus (column i of loci.eigenvalues), read by SisoMargins: its
+// crossings of the unit circle and of the negative real axis. Scaling L by k, turning it by
+// e^{-j phi} or delaying every channel by tau multiplies every eigenvalue alike, and det(I + L)
+// vanishes when one eigenvalue reaches -1, so these are the margins for a gain, phase or delay
+// change common to all loops. A locus is only as continuous as the tracking makes it: where two
+// eigenvalues meet, which locus continues which is a choice, but the set of crossings of all loci
+// together does not depend on it.
+StatusOr<std::vector<LoopMargins>> LociMargins(const CharacteristicLoci& loci);
 
 // The signed distance of the loci to the circle |z - centre| = radius: min |lambda - centre| -
 // radius, negative when a locus enters the circle (centre -1, radius 0.5 is the rule of H §4).
