@@ -10,6 +10,7 @@ PACKAGES=(
   libprotobuf-dev protobuf-compiler
   libgtest-dev libgmock-dev libbenchmark-dev libsqlite3-dev
   python3 python3-numpy python3-scipy python3-cvxopt python3-matplotlib
+  octave octave-control
 )
 
 missing=()

@@ -1,5 +1,5 @@
 # The analysis method as a library (for tests and the CLI's library-level checks) and as a plugin.
-add_library(servotune_analysis STATIC analysis.cc)
+add_library(servotune_analysis STATIC analysis.cc report.cc)
 target_include_directories(servotune_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(servotune_analysis PRIVATE ${SERVOTUNE_WARNINGS})
 target_link_libraries(servotune_analysis PUBLIC servotune_sdk)

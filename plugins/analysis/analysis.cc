@@ -1,10 +1,11 @@
 #include "analysis.h"
 
 #include <cmath>
-#include <cstdio>
 #include <limits>
-#include <sstream>
+#include <string>
+#include <vector>
 
+#include "report.h"
 #include "servotune/sdk/frf.h"
 #include "servotune/sdk/mimo/closed_loop.h"
 #include "servotune/sdk/mimo/decoupling.h"
@@ -19,6 +20,34 @@ namespace {
 constexpr double kDefaultCircleRadius = 0.5;  // H §4
 constexpr double kDefaultGainMarginDb = 4.0;  // M ch. 7
 constexpr double kDefaultPhaseMarginDeg = 20.0;
+
+// allmargin's view of one SISO loop or locus; delays also in samples of sample_time_s (> 0).
+void ToProto(const mimo::LoopMargins& m, double sample_time_s, v1::AllMargins* p) {
+  const bool sampled = sample_time_s > 0.0;
+  for (const mimo::Crossing& c : m.gain_crossings) {
+    p->add_gain_crossovers_hz(c.freq_hz);
+    p->add_phase_margins_deg(c.margin);
+    p->add_delay_margins_s(c.delay_margin_s);
+    if (sampled) p->add_delay_margins_samples(c.delay_margin_s / sample_time_s);
+  }
+  for (const mimo::Crossing& c : m.phase_crossings) {
+    p->add_phase_crossovers_hz(c.freq_hz);
+    p->add_gain_margins_db(c.margin);
+  }
+  p->set_upper_gain_margin_db(m.upper_gain_margin_db);
+  p->set_upper_phase_crossover_hz(m.upper_phase_crossover_hz);
+  p->set_lower_gain_margin_db(m.lower_gain_margin_db);
+  p->set_lower_phase_crossover_hz(m.lower_phase_crossover_hz);
+  p->set_conditionally_stable(m.ConditionallyStable());
+  p->set_phase_margin_deg(m.phase_margin_deg);
+  p->set_phase_margin_hz(m.gain_crossover_hz);
+  p->set_delay_margin_s(m.delay_margin_s);
+  p->set_delay_margin_hz(m.delay_margin_hz);
+  p->set_delay_margin_samples(sampled ? m.delay_margin_s / sample_time_s : 0.0);
+  p->set_modulus_margin(m.modulus_margin);
+  p->set_modulus_margin_hz(m.modulus_margin_hz);
+  p->set_sample_time_s(sample_time_s);
+}
 
 void ToProto(const Eigen::MatrixXd& m, v1::RealMatrix* p) {
   p->set_rows(static_cast<uint32_t>(m.rows()));
@@ -52,14 +81,16 @@ Status CheckParameter(double value, const char* field, bool allow_zero_default) 
   return {};
 }
 
-std::string FormatDb(double v) {
-  char buf[32];
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  std::snprintf(buf, sizeof buf, "%.2f", v);
-  return buf;
-}
-
 }  // namespace
+
+Criteria CriteriaOf(const v1::AnalysisRequest& request) {
+  Criteria c;
+  c.circle_radius = request.circle_radius() > 0 ? request.circle_radius() : kDefaultCircleRadius;
+  c.gain_margin_db = request.gain_margin_db() > 0 ? request.gain_margin_db() : kDefaultGainMarginDb;
+  c.phase_margin_deg =
+      request.phase_margin_deg() > 0 ? request.phase_margin_deg() : kDefaultPhaseMarginDeg;
+  return c;
+}
 
 Status Analyze(const v1::AnalysisRequest& request, v1::AnalysisResult* result) {
   if (!request.has_plant()) return InvalidArgument("plant", "is missing");
@@ -84,12 +115,8 @@ Status Analyze(const v1::AnalysisRequest& request, v1::AnalysisResult* result) {
   if (Status s = frf::SameGrid(p, c, "plant", "controller"); !s.ok()) return s;
   if (p.points() < 2) return InvalidArgument("plant.freq_hz", "needs at least 2 grid points");
 
-  const double radius =
-      request.circle_radius() > 0 ? request.circle_radius() : kDefaultCircleRadius;
-  const double gm_db =
-      request.gain_margin_db() > 0 ? request.gain_margin_db() : kDefaultGainMarginDb;
-  const double pm_deg =
-      request.phase_margin_deg() > 0 ? request.phase_margin_deg() : kDefaultPhaseMarginDeg;
+  const Criteria criteria = CriteriaOf(request);
+  const double radius = criteria.circle_radius;
   if (Status s = CheckParameter(request.circle_radius(), "circle_radius", true); !s.ok()) return s;
   if (Status s = CheckParameter(request.gain_margin_db(), "gain_margin_db", true); !s.ok())
     return s;
@@ -100,11 +127,14 @@ Status Analyze(const v1::AnalysisRequest& request, v1::AnalysisResult* result) {
       !s.ok()) {
     return s;
   }
-  auto circle = mimo::MarginCircleFrom(gm_db, pm_deg);
+  auto circle = mimo::MarginCircleFrom(criteria.gain_margin_db, criteria.phase_margin_deg);
   if (!circle.ok()) return circle.status();  // names gain_margin_db or phase_margin_deg itself
 
   const int n = p.outputs;
   const bool spectra = !request.omit_spectra();
+  // Delay margins in samples of the controller's clock (the plant's when the controller FRF is
+  // continuous); 0: continuous data, delays in seconds only.
+  const double sample_time_s = c.sample_time_s > 0 ? c.sample_time_s : p.sample_time_s;
   auto loop = mimo::LoopGain(p, c);
   if (!loop.ok()) return loop.status();
   auto interaction = mimo::InteractionIndex(p);
@@ -138,6 +168,7 @@ Status Analyze(const v1::AnalysisRequest& request, v1::AnalysisResult* result) {
       la->add_phase_crossovers_hz(x.freq_hz);
       la->add_gain_margins_db(x.margin);
     }
+    ToProto(*margins, sample_time_s, la->mutable_all_margins());
     const Eigen::ArrayXcd l_ll = loop->entry(l, l);
     auto distance = mimo::CircleDistance(p.freq_hz, l_ll, *circle);
     if (!distance.ok()) return distance.status();
@@ -218,6 +249,10 @@ Status Analyze(const v1::AnalysisRequest& request, v1::AnalysisResult* result) {
   auto nyquist = mimo::NyquistStability(*loop, nyquist_options);
   if (!nyquist.ok()) return nyquist.status();
   lp->set_encirclements(nyquist->encirclements);
+  auto locus_margins = mimo::LociMargins(*loci);
+  if (!locus_margins.ok()) return locus_margins.status();
+  for (const mimo::LoopMargins& m : *locus_margins)
+    ToProto(m, sample_time_s, lp->add_locus_margins());
   result->set_nyquist_stable(nyquist->stable);
   result->set_poles_at_origin(nyquist->poles_at_origin);
 
@@ -232,62 +267,7 @@ Status Analyze(const v1::AnalysisRequest& request, v1::AnalysisResult* result) {
     d->set_offdiagonal_ratio_after(OffDiagonalRatio(dec->decoupled));
   }
 
-  // The summary a person reads.
-  std::ostringstream os;
-  char line[256];
-  os << "loop  f_c[Hz]  PM@f_c[deg]  worst PM[deg] @ Hz   GM[dB] @ Hz        modulus @ Hz     "
-        "circle("
-     << gm_db << " dB, " << pm_deg << " deg) @ Hz  lambda(f_c/2..2f_c)  Gershgorin @ Hz\n";
-  for (const auto& la : result->loops()) {
-    const auto& m = la.margins();
-    const double fc = la.gain_crossovers_hz_size() > 0 ? la.gain_crossovers_hz(0) : 0.0;
-    const double pm_fc = la.phase_margins_deg_size() > 0 ? la.phase_margins_deg(0)
-                                                         : std::numeric_limits<double>::infinity();
-    double worst_pm_hz = 0.0;  // where the worst phase margin (m.phase_margin_deg) is
-    for (int i = 0; i < la.phase_margins_deg_size(); ++i) {
-      if (la.phase_margins_deg(i) == m.phase_margin_deg()) worst_pm_hz = la.gain_crossovers_hz(i);
-    }
-    std::snprintf(
-        line, sizeof line,
-        "%-4s  %7.2f  %11s  %7s @ %7.2f  %6s @ %7.2f  %6.3f @ %7.2f  %+8.3f @ %7.2f         "
-        "%8.3f       %+7.3f @ %.2f\n",
-        la.name().empty() ? std::to_string(la.loop() + 1).c_str() : la.name().c_str(), fc,
-        FormatDb(pm_fc).c_str(), FormatDb(m.phase_margin_deg()).c_str(), worst_pm_hz,
-        FormatDb(m.gain_margin_db()).c_str(), m.phase_crossover_hz(), m.modulus_margin(),
-        m.modulus_margin_hz(), la.circle_distance(), la.circle_distance_hz(),
-        la.max_interaction_index(), la.gershgorin_clearance(), la.gershgorin_clearance_hz());
-    os << line;
-  }
-  for (const auto& r : result->rga()) {
-    std::snprintf(line, sizeof line, "RGA at %.2f Hz: |diag| =", r.frequency_hz());
-    os << line;
-    for (uint32_t i = 0; i < r.rga().rows(); ++i) {
-      const int idx = static_cast<int>(i * r.rga().cols() + i);
-      std::snprintf(line, sizeof line, " %.3f", std::hypot(r.rga().re(idx), r.rga().im(idx)));
-      os << line;
-    }
-    std::snprintf(line, sizeof line, ", RGA number %.3f\n", r.rga_number());
-    os << line;
-  }
-  std::snprintf(line, sizeof line,
-                "characteristic loci: min |1 + lambda| = %.3f at %.2f Hz (locus %u): %s the "
-                "%.2f circle\n",
-                lp->min_distance_to_minus_one(), lp->min_distance_hz(),
-                lp->min_distance_locus() + 1, lp->outside_circle() ? "outside" : "INSIDE", radius);
-  os << line;
-  std::snprintf(line, sizeof line,
-                "generalized Nyquist: %d encirclements of -1, %d integrators, closed loop %s\n",
-                nyquist->encirclements, nyquist->poles_at_origin,
-                nyquist->stable ? "stable" : "UNSTABLE");
-  os << line;
-  if (result->has_decoupling()) {
-    std::snprintf(
-        line, sizeof line, "static decoupling at %.2f Hz: off-diagonal ratio %.3f -> %.3f\n",
-        result->decoupling().frequency_hz(), result->decoupling().offdiagonal_ratio_before(),
-        result->decoupling().offdiagonal_ratio_after());
-    os << line;
-  }
-  result->set_report(os.str());
+  result->set_report(AnalysisReport(request, *result));
   return {};
 }
 

@@ -45,17 +45,33 @@ TEST(Analysis, AnalyticDiagonalLoopsGiveClosedFormMargins) {
   v1::AnalysisResult result;
   ASSERT_TRUE(analysis::Analyze(AnalyticRequest(k, a), &result).ok());
   ASSERT_EQ(result.loops_size(), 2);
+  ASSERT_EQ(result.loci().locus_margins_size(), 2);
   for (int l = 0; l < 2; ++l) {
     // |L| = 1: w^2 (w^2 + a^2) = k^2; PM = 90 deg - atan(w / a); the phase never reaches -180.
     const double w = std::sqrt((-a(l) * a(l) + std::sqrt(std::pow(a(l), 4) + 4 * k(l) * k(l))) / 2);
+    const double pm_deg = 90.0 - std::atan(w / a(l)) * 180.0 / EIGEN_PI;
     const auto& m = result.loops(l).margins();
     EXPECT_NEAR(m.gain_crossover_hz(), w / (2 * EIGEN_PI), 1e-6 * w);
     // 1000 points a decade: linear interpolation in log f errs by ~h^2/8 |phase''| ~ 1e-5 deg here
     // (mimo_margins_test holds the SDK to 1e-6 on a 5000-a-decade grid).
-    EXPECT_NEAR(m.phase_margin_deg(), 90.0 - std::atan(w / a(l)) * 180.0 / EIGEN_PI, 5e-5);
+    EXPECT_NEAR(m.phase_margin_deg(), pm_deg, 5e-5);
     EXPECT_TRUE(std::isinf(m.gain_margin_db()));
-    // A diagonal plant does not interact, and its loci are the two SISO loops.
+    const auto& all = result.loops(l).all_margins();
+    // DM = PM [rad] / w_c: the PM's error over w_c plus the crossover's relative error.
+    const double dm_s = pm_deg * EIGEN_PI / 180.0 / w;
+    EXPECT_NEAR(all.delay_margin_s(), dm_s, 5e-5 * EIGEN_PI / 180.0 / w + 1e-6 * dm_s);
+    EXPECT_TRUE(std::isinf(all.upper_gain_margin_db()) && std::isinf(all.lower_gain_margin_db()));
+    EXPECT_FALSE(all.conditionally_stable());
+    // A diagonal plant does not interact, and its loci are the two SISO loops: one of the loci
+    // has this loop's crossover and phase margin.
     EXPECT_EQ(result.loops(l).max_interaction_index(), 0.0);
+    int matching_loci = 0;
+    for (const auto& locus : result.loci().locus_margins()) {
+      matching_loci += locus.gain_crossovers_hz_size() == 1 &&
+                       std::abs(locus.gain_crossovers_hz(0) - w / (2 * EIGEN_PI)) < 1e-6 * w &&
+                       std::abs(locus.phase_margin_deg() - pm_deg) < 5e-5;
+    }
+    EXPECT_EQ(matching_loci, 1) << "loop " << l;
   }
   for (double lambda : result.interaction_index()) EXPECT_EQ(lambda, 0.0);
   // The loci's distance to -1 is the smaller of the two modulus margins.

@@ -145,8 +145,10 @@ TEST(MimoMargins, MultipleCrossingsAllReportedAndWorstChosen) {
     EXPECT_NEAR(m->gain_crossings[i].freq_hz, gain_roots[i], 1e-6 * gain_roots[i]);
     const double pm = std::arg(-At(loop, gain_roots[i])) * 180.0 / kPi;  // 180 + arg L, wrapped
     EXPECT_NEAR(m->gain_crossings[i].margin, pm, margin_tolerance);
-    EXPECT_NEAR(m->gain_crossings[i].delay_margin_s, DelayMarginS(pm, gain_roots[i]),
-                margin_tolerance / (360.0 * gain_roots[i]));
+    // DM = PM / (360 f_c): the PM's error over 360 f_c plus the crossover's relative error.
+    const double dm_s = DelayMarginS(pm, gain_roots[i]);
+    EXPECT_NEAR(m->gain_crossings[i].delay_margin_s, dm_s,
+                margin_tolerance / (360.0 * gain_roots[i]) + 1e-6 * dm_s);
     if (std::abs(pm) < std::abs(worst_pm)) {
       worst_pm = pm;
       worst_pm_hz = gain_roots[i];
@@ -245,7 +247,8 @@ TEST(MimoMargins, ConditionallyStableLoopHasBothGainMargins) {
   const double pm_deg = -90.0 + 2.0 * (std::atan(wc / a) - std::atan(wc / b)) * 180.0 / kPi;
   EXPECT_NEAR(m->gain_crossover_hz, gain_roots[0], 1e-6 * gain_roots[0]);
   EXPECT_NEAR(m->phase_margin_deg, pm_deg, 1e-6);
-  EXPECT_NEAR(m->delay_margin_s, DelayMarginS(pm_deg, gain_roots[0]), 1e-6 / (360.0 * wc));
+  const double dm_s = DelayMarginS(pm_deg, gain_roots[0]);
+  EXPECT_NEAR(m->delay_margin_s, dm_s, 1e-6 / (360.0 * gain_roots[0]) + 1e-6 * dm_s);
 }
 
 TEST(MimoMargins, LociOfACoupledLoopHaveTheMarginsOfItsEigenvalues) {
@@ -292,7 +295,8 @@ TEST(MimoMargins, LociOfACoupledLoopHaveTheMarginsOfItsEigenvalues) {
   const double pm1 = 90.0 - (std::atan(w1 / a) + std::atan(w1 / b)) * 180.0 / kPi;
   EXPECT_NEAR(m1.gain_crossover_hz, w1 / (2.0 * kPi), 1e-6);
   EXPECT_NEAR(m1.phase_margin_deg, pm1, 1e-5);
-  EXPECT_NEAR(m1.delay_margin_s, DelayMarginS(pm1, w1 / (2.0 * kPi)), 1e-5 / (360.0 * w1));
+  const double dm1 = DelayMarginS(pm1, w1 / (2.0 * kPi));
+  EXPECT_NEAR(m1.delay_margin_s, dm1, 1e-5 * 2.0 * kPi / (360.0 * w1) + 1e-6 * dm1);
 
   ASSERT_EQ(m2.gain_crossings.size(), 1u);
   EXPECT_NEAR(m2.gain_crossover_hz, fc, 1e-6 * fc);
