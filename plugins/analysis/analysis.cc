@@ -5,9 +5,11 @@
 
 #include <cmath>
 #include <limits>
-#include <sstream>
+#include <string>
+#include <vector>
 
 #include "defaults.h"
+#include "report.h"
 #include "servotune/sdk/design_outcome.h"
 #include "servotune/sdk/frf.h"
 #include "servotune/sdk/matrix_proto.h"
@@ -22,20 +24,39 @@
 namespace servotune::analysis {
 namespace {
 
-struct Settings {
-  double radius, gm_db, pm_deg;
-};
+// allmargin's view of one SISO loop or locus; delays also in samples of sample_time_s (> 0).
+void ToProto(const mimo::LoopMargins& m, double sample_time_s, v1::AllMargins* p) {
+  const bool sampled = sample_time_s > 0.0;
+  for (const mimo::Crossing& c : m.gain_crossings) {
+    p->add_gain_crossovers_hz(c.freq_hz);
+    p->add_phase_margins_deg(c.margin);
+    p->add_delay_margins_s(c.delay_margin_s);
+    if (sampled) p->add_delay_margins_samples(c.delay_margin_s / sample_time_s);
+  }
+  for (const mimo::Crossing& c : m.phase_crossings) {
+    p->add_phase_crossovers_hz(c.freq_hz);
+    p->add_gain_margins_db(c.margin);
+  }
+  p->set_upper_gain_margin_db(m.upper_gain_margin_db);
+  p->set_upper_phase_crossover_hz(m.upper_phase_crossover_hz);
+  p->set_lower_gain_margin_db(m.lower_gain_margin_db);
+  p->set_lower_phase_crossover_hz(m.lower_phase_crossover_hz);
+  p->set_conditionally_stable(m.ConditionallyStable());
+  p->set_phase_margin_deg(m.phase_margin_deg);
+  p->set_phase_margin_hz(m.gain_crossover_hz);
+  p->set_delay_margin_s(m.delay_margin_s);
+  p->set_delay_margin_hz(m.delay_margin_hz);
+  p->set_delay_margin_samples(sampled ? m.delay_margin_s / sample_time_s : 0.0);
+  p->set_modulus_margin(m.modulus_margin);
+  p->set_modulus_margin_hz(m.modulus_margin_hz);
+  p->set_sample_time_s(sample_time_s);
+}
 
 // sum |offdiag| / sum |diag|: how far from diagonal a square matrix is.
 double OffDiagonalRatio(const Eigen::MatrixXcd& m) {
   const double diag = m.diagonal().cwiseAbs().sum();
   const double all = m.cwiseAbs().sum();
   return diag > 0 ? (all - diag) / diag : std::numeric_limits<double>::infinity();
-}
-
-std::string FormatDb(double v) {
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  return Format("%.2f", v);
 }
 
 // The plant and controller, checked against each other.
@@ -56,7 +77,8 @@ Status CheckLoop(const frf::Frf& p, const frf::Frf& c) {
   return Status::Ok();
 }
 
-StatusOr<Settings> ReadSettings(const v1::AnalysisRequest& request) {
+// The criteria with their defaults, each given one checked.
+StatusOr<Criteria> ReadCriteria(const v1::AnalysisRequest& request) {
   const RequestDefaults& d = kDefaults;
   const char* requirement = "must be finite and positive";
   auto positive = [](double v) { return v > 0; };
@@ -70,14 +92,16 @@ StatusOr<Settings> ReadSettings(const v1::AnalysisRequest& request) {
   if (!std::isfinite(f0) || f0 < 0) {
     return InvalidArgument("decoupling_frequency_hz", Number(f0) + " " + requirement);
   }
-  return Settings{*radius, *gm, *pm};
+  return Criteria{*radius, *gm, *pm};
 }
 
 // Per loop l the margins of L_ll, the circle distance, the interaction around its crossover and
 // the Gershgorin clearance; crossovers_hz gets each loop's first gain crossover (0: none).
+// Delay margins are in samples of sample_time_s as well (0: continuous data).
 Status LoopsToProto(const frf::Frf& p, const frf::Frf& c, const frf::Frf& loop,
                     const Eigen::ArrayXd& interaction, const mimo::MarginCircle& circle,
-                    bool spectra, std::vector<double>* crossovers_hz, v1::AnalysisResult* result) {
+                    double sample_time_s, bool spectra, std::vector<double>* crossovers_hz,
+                    v1::AnalysisResult* result) {
   const int n = p.outputs;
   auto radii = mimo::GeneralizedGershgorinRadius(p, c);
   if (!radii.ok()) return radii.status();
@@ -98,6 +122,7 @@ Status LoopsToProto(const frf::Frf& p, const frf::Frf& c, const frf::Frf& loop,
       la->add_phase_crossovers_hz(x.freq_hz);
       la->add_gain_margins_db(x.margin);
     }
+    ToProto(*margins, sample_time_s, la->mutable_all_margins());
     auto distance = mimo::CircleDistance(p.freq_hz, loop.entry(l, l), circle);
     if (!distance.ok()) return distance.status();
     la->set_circle_distance(distance->value);
@@ -159,9 +184,9 @@ Status RgaToProto(const v1::AnalysisRequest& request, const frf::Frf& p,
   return Status::Ok();
 }
 
-// Characteristic loci of L = P C and the generalized Nyquist test.
+// Characteristic loci of L = P C, their margins and the generalized Nyquist test.
 Status LociToProto(const v1::AnalysisRequest& request, const frf::Frf& loop, double radius,
-                   bool spectra, v1::AnalysisResult* result) {
+                   double sample_time_s, bool spectra, v1::AnalysisResult* result) {
   const int n = loop.outputs;
   auto loci = mimo::TrackCharacteristicLoci(loop);
   if (!loci.ok()) return loci.status();
@@ -186,6 +211,10 @@ Status LociToProto(const v1::AnalysisRequest& request, const frf::Frf& loop, dou
   auto nyquist = mimo::NyquistStability(loop, nyquist_options);
   if (!nyquist.ok()) return nyquist.status();
   lp->set_encirclements(nyquist->encirclements);
+  auto locus_margins = mimo::LociMargins(*loci);
+  if (!locus_margins.ok()) return locus_margins.status();
+  for (const mimo::LoopMargins& m : *locus_margins)
+    ToProto(m, sample_time_s, lp->add_locus_margins());
   result->set_nyquist_stable(nyquist->stable);
   result->set_poles_at_origin(nyquist->poles_at_origin);
   return Status::Ok();
@@ -203,61 +232,12 @@ Status DecouplingToProto(double f0_hz, const frf::Frf& p, v1::AnalysisResult* re
   return Status::Ok();
 }
 
-// The summary a person reads.
-std::string Report(const Settings& settings, const v1::AnalysisResult& result) {
-  std::ostringstream os;
-  os << "loop  f_c[Hz]  PM@f_c[deg]  worst PM[deg] @ Hz   GM[dB] @ Hz        modulus @ Hz     "
-        "circle("
-     << settings.gm_db << " dB, " << settings.pm_deg
-     << " deg) @ Hz  lambda(f_c/2..2f_c)  Gershgorin @ Hz\n";
-  for (const auto& la : result.loops()) {
-    const auto& m = la.margins();
-    const double fc = la.gain_crossovers_hz_size() > 0 ? la.gain_crossovers_hz(0) : 0.0;
-    const double pm_fc = la.phase_margins_deg_size() > 0 ? la.phase_margins_deg(0)
-                                                         : std::numeric_limits<double>::infinity();
-    double worst_pm_hz = 0.0;  // where the worst phase margin (m.phase_margin_deg) is
-    for (int i = 0; i < la.phase_margins_deg_size(); ++i) {
-      if (la.phase_margins_deg(i) == m.phase_margin_deg()) worst_pm_hz = la.gain_crossovers_hz(i);
-    }
-    os << Format(
-        "%-4s  %7.2f  %11s  %7s @ %7.2f  %6s @ %7.2f  %6.3f @ %7.2f  %+8.3f @ %7.2f         "
-        "%8.3f       %+7.3f @ %.2f\n",
-        la.name().empty() ? std::to_string(la.loop() + 1).c_str() : la.name().c_str(), fc,
-        FormatDb(pm_fc).c_str(), FormatDb(m.phase_margin_deg()).c_str(), worst_pm_hz,
-        FormatDb(m.gain_margin_db()).c_str(), m.phase_crossover_hz(), m.modulus_margin(),
-        m.modulus_margin_hz(), la.circle_distance(), la.circle_distance_hz(),
-        la.max_interaction_index(), la.gershgorin_clearance(), la.gershgorin_clearance_hz());
-  }
-  for (const auto& r : result.rga()) {
-    os << Format("RGA at %.2f Hz: |diag| =", r.frequency_hz());
-    for (uint32_t i = 0; i < r.rga().rows(); ++i) {
-      const int idx = static_cast<int>(i * r.rga().cols() + i);
-      os << Format(" %.3f", std::hypot(r.rga().re(idx), r.rga().im(idx)));
-    }
-    os << Format(", RGA number %.3f\n", r.rga_number());
-  }
-  const v1::CharacteristicLoci& lp = result.loci();
-  os << Format(
-      "characteristic loci: min |1 + lambda| = %.3f at %.2f Hz (locus %u): %s the %.2f circle\n",
-      lp.min_distance_to_minus_one(), lp.min_distance_hz(), lp.min_distance_locus() + 1,
-      lp.outside_circle() ? "outside" : "INSIDE", settings.radius);
-  os << Format("generalized Nyquist: %d encirclements of -1, %d integrators, closed loop %s\n",
-               lp.encirclements(), result.poles_at_origin(),
-               result.nyquist_stable() ? "stable" : "UNSTABLE");
-  if (result.has_decoupling()) {
-    os << Format("static decoupling at %.2f Hz: off-diagonal ratio %.3f -> %.3f\n",
-                 result.decoupling().frequency_hz(), result.decoupling().offdiagonal_ratio_before(),
-                 result.decoupling().offdiagonal_ratio_after());
-  }
-  return os.str();
-}
-
 // An analysis has no design to fail: feasible, the report, and the margins as they are (after
 // only; nothing was designed, so no before).
-void FillOutcome(const Settings& settings, v1::AnalysisResult* result) {
+void FillOutcome(const v1::AnalysisRequest& request, v1::AnalysisResult* result) {
   v1::DesignOutcome* outcome = result->mutable_outcome();
   outcome->set_feasible(true);
-  outcome->set_report(Report(settings, *result));
+  outcome->set_report(AnalysisReport(request, *result));
   for (const v1::LoopAnalysis& la : result->loops()) {
     const std::string scope = la.name().empty() ? std::to_string(la.loop() + 1) : la.name();
     AddMetric(outcome, "gain_margin", "dB", kNoBefore, la.margins().gain_margin_db(),
@@ -273,6 +253,13 @@ void FillOutcome(const Settings& settings, v1::AnalysisResult* result) {
 
 }  // namespace
 
+Criteria CriteriaOf(const v1::AnalysisRequest& request) {
+  const RequestDefaults& d = kDefaults;
+  return {OrDefault(request.circle_radius(), d.circle_radius),
+          OrDefault(request.gain_margin_db(), d.gain_margin_db),
+          OrDefault(request.phase_margin_deg(), d.phase_margin_deg)};
+}
+
 Status Analyze(const v1::AnalysisRequest& request, v1::AnalysisResult* result) {
   if (!request.has_plant()) return InvalidArgument("plant", "is missing");
   if (!request.has_controller()) return InvalidArgument("controller", "is missing");
@@ -283,12 +270,15 @@ Status Analyze(const v1::AnalysisRequest& request, v1::AnalysisResult* result) {
   const frf::Frf& p = *plant;
   const frf::Frf& c = *controller;
   if (Status s = CheckLoop(p, c); !s.ok()) return s;
-  StatusOr<Settings> settings = ReadSettings(request);
-  if (!settings.ok()) return settings.status();
-  auto circle = mimo::MarginCircleFrom(settings->gm_db, settings->pm_deg);
+  StatusOr<Criteria> criteria = ReadCriteria(request);
+  if (!criteria.ok()) return criteria.status();
+  auto circle = mimo::MarginCircleFrom(criteria->gain_margin_db, criteria->phase_margin_deg);
   if (!circle.ok()) return circle.status();  // names gain_margin_db or phase_margin_deg itself
 
   const bool spectra = !request.omit_spectra();
+  // Delay margins in samples of the controller's clock (the plant's when the controller FRF is
+  // continuous); 0: continuous data, delays in seconds only.
+  const double sample_time_s = c.sample_time_s > 0 ? c.sample_time_s : p.sample_time_s;
   auto loop = mimo::LoopGain(p, c);
   if (!loop.ok()) return loop.status();
   auto interaction = mimo::InteractionIndex(p);
@@ -302,18 +292,23 @@ Status Analyze(const v1::AnalysisRequest& request, v1::AnalysisResult* result) {
     for (int k = 0; k < p.points(); ++k) result->add_interaction_index((*interaction)(k));
   }
   std::vector<double> crossovers_hz;
-  if (Status s = LoopsToProto(p, c, *loop, *interaction, *circle, spectra, &crossovers_hz, result);
+  if (Status s = LoopsToProto(p, c, *loop, *interaction, *circle, sample_time_s, spectra,
+                              &crossovers_hz, result);
       !s.ok()) {
     return s;
   }
   if (Status s = RgaToProto(request, p, crossovers_hz, result); !s.ok()) return s;
-  if (Status s = LociToProto(request, *loop, settings->radius, spectra, result); !s.ok()) return s;
+  if (Status s =
+          LociToProto(request, *loop, criteria->circle_radius, sample_time_s, spectra, result);
+      !s.ok()) {
+    return s;
+  }
   if (request.decoupling_frequency_hz() > 0) {
     if (Status s = DecouplingToProto(request.decoupling_frequency_hz(), p, result); !s.ok()) {
       return s;
     }
   }
-  FillOutcome(*settings, result);
+  FillOutcome(request, result);
   return {};
 }
 

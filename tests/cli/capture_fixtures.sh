@@ -4,9 +4,10 @@
 # tests/cli/fixtures/<case>.{stdout,stderr,exit}. cli_examples_test.cc runs the same commands
 # on the current build and compares (timings masked).
 #
-# The fixtures in the tree were captured from main at a78aa6b (before issue 13 moved every
-# result's verdict and report into DesignOutcome), so the test holds the new clients to what the
-# old ones printed. Re-capture only on purpose:
+# The fixtures in the tree were captured from main at e8f99a6 (before issue 13 moved every
+# result's verdict and report into DesignOutcome; the analysis ones after issue 21 changed its
+# report), so the test holds the new clients to what the old ones printed. Re-capture only on
+# purpose, from a checkout of the commit to compare with (its examples and its build):
 #   bash tests/cli/capture_fixtures.sh <build dir>
 # Run from anywhere; the commands run in the source root with relative example paths.
 set -uo pipefail
@@ -33,6 +34,8 @@ for plugin in analysis peak_filter mode_shape resonant_filter; do
 done
 run analyze "$CLI" analyze --plant deploy/examples/plant_2x2.json \
   --controller deploy/examples/controller_2x2.json --out "$TMP/analyze.json"
+run analyze_mass_420hz "$CLI" analyze --plant deploy/examples/mass_420hz_plant.json \
+  --controller deploy/examples/mass_420hz_controller.json --out "$TMP/analyze_mass_420hz.json"
 run sim_ilc_suspended_beam "$SIM" ilc --plant-file deploy/examples/suspended_beam.json \
   --trials 20 --structure full --local --out "$TMP/ilc_run.json"
 # Exit 3: the scan stage with margins no peak filter meets (generated into the build tree by the

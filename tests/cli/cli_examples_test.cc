@@ -1,9 +1,10 @@
 // The clients judge designs by DesignOutcome alone (issue 13). Two checks:
 //
 // 1. Before/after: every bundled example (deploy/examples: the four `design --local` requests,
-//    `analyze` on the 2x2 stage, `servotune-sim ilc` on the suspended beam) and the scan stage's
-//    infeasible request run through today's CLI and simulator, and their exit code, stdout and
-//    stderr are compared with fixtures/, which capture_fixtures.sh recorded from main at a78aa6b,
+//    `analyze` on the 2x2 stage and on the 420 Hz mass, `servotune-sim ilc` on the suspended beam)
+//    and the scan stage's infeasible request run through today's CLI and simulator, and their exit
+//    code, stdout and
+//    stderr are compared with fixtures/, which capture_fixtures.sh recorded from main at e8f99a6,
 //    before the results carried DesignOutcome (so the expected text is the old clients' output,
 //    not this code's). Every number compares to its printed digits; only wall-clock timings
 //    (the "12.3 ms" and "0.034 s" of the reports and the time columns of the bisection and CCP
@@ -100,6 +101,11 @@ std::vector<Example> Examples() {
                                      " analyze --plant deploy/examples/plant_2x2.json --controller "
                                      "deploy/examples/controller_2x2.json --out " +
                                      out + "analyze.json"});
+  examples.push_back({"analyze_mass_420hz",
+                      cli +
+                          " analyze --plant deploy/examples/mass_420hz_plant.json --controller "
+                          "deploy/examples/mass_420hz_controller.json --out " +
+                          out + "analyze_mass_420hz.json"});
   examples.push_back({"sim_ilc_suspended_beam",
                       kBin +
                           "servotune-sim ilc --plant-file deploy/examples/suspended_beam.json "
