@@ -14,8 +14,10 @@
 //    printed.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -25,7 +27,24 @@
 namespace {
 
 const std::string kSource = SERVOTUNE_SOURCE_DIR;
+// Files of this process in the temp dir (other worktrees on the machine run the same tests).
+const std::string kTemp = ::testing::TempDir() + "servotune_cli_" + std::to_string(getpid()) + "_";
 const std::string kBin = std::string(SERVOTUNE_BINARY_DIR) + "/bin/";
+
+// Removes this process' files at the end of the run.
+class RemoveTempFiles : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    const std::filesystem::path prefix(kTemp);
+    for (const auto& entry : std::filesystem::directory_iterator(prefix.parent_path())) {
+      if (entry.path().filename().string().rfind(prefix.filename().string(), 0) == 0) {
+        std::filesystem::remove(entry.path());
+      }
+    }
+  }
+};
+[[maybe_unused]] ::testing::Environment* const kRemoveTempFiles =
+    ::testing::AddGlobalTestEnvironment(new RemoveTempFiles);
 
 std::string Slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -43,7 +62,7 @@ struct CliRun {
 
 // `command` in the source root (the examples' relative paths are part of what is printed).
 CliRun RunInSource(const std::string& command, const std::string& name) {
-  const std::string base = ::testing::TempDir() + "cli_examples_" + name;
+  const std::string base = kTemp + "examples_" + name;
   const int rc = std::system(
       ("cd " + kSource + " && " + command + " > " + base + ".out 2> " + base + ".err").c_str());
   return CliRun{WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, Slurp(base + ".out"), Slurp(base + ".err")};
@@ -90,7 +109,7 @@ TEST_P(BeforeAfter, ExitCodeAndReportAsBeforeTheOutcome) {
 }
 
 std::vector<Example> Examples() {
-  const std::string cli = kBin + "servotune", out = ::testing::TempDir() + "cli_examples_";
+  const std::string cli = kBin + "servotune", out = kTemp + "examples_";
   std::vector<Example> examples;
   for (const std::string plugin : {"analysis", "peak_filter", "mode_shape", "resonant_filter"}) {
     examples.push_back({"design_" + plugin, cli + " design " + plugin +
@@ -144,7 +163,7 @@ TEST(MaskTimings, MasksOnlyTimings) {
 // ---- the verdict of an outcome, through the test_noop echo -------------------------------------
 
 CliRun Noop(const std::string& name, const std::string& request_json) {
-  const std::string base = ::testing::TempDir() + "cli_noop_" + name;
+  const std::string base = kTemp + "noop_" + name;
   WriteFile(base + ".json", request_json);
   return RunInSource(kBin + "servotune design test_noop --local --plugin-dir " +
                          SERVOTUNE_PLUGIN_DIR + " --request " + base + ".json --out " + base +

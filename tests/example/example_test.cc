@@ -3,9 +3,11 @@
 // the CLI's verdict (exit 0 / 3 / 2) from the result's DesignOutcome.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <complex>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <limits>
@@ -57,7 +59,9 @@ struct CliRun {
 };
 
 CliRun Design(const std::string& name, const v1::ExampleRequest& request) {
-  const std::string base = ::testing::TempDir() + "example_test_" + name;
+  // Per process: other worktrees on the machine run the same test.
+  const std::string base =
+      ::testing::TempDir() + "servotune_example_" + std::to_string(getpid()) + "_" + name;
   EXPECT_TRUE(WriteJsonFile(base + ".json", request).ok());
   const int rc = std::system((std::string(SERVOTUNE_BINARY_DIR) +
                               "/bin/servotune design example --local --plugin-dir " +
@@ -72,6 +76,8 @@ CliRun Design(const std::string& name, const v1::ExampleRequest& request) {
     *text = ss.str();
   }
   (void)ReadJsonFile(base + "_result.json", &run.result);
+  for (const char* file : {".json", "_result.json", ".out", ".err"})
+    std::remove((base + file).c_str());
   return run;
 }
 
