@@ -9,6 +9,7 @@ PACKAGES=(
   cyclonedds-dev cyclonedds-tools
   libprotobuf-dev protobuf-compiler
   libgtest-dev libgmock-dev libbenchmark-dev libsqlite3-dev
+  liblapack-dev liblapacke-dev
   python3 python3-numpy python3-scipy python3-cvxopt python3-matplotlib
 )
 

@@ -9,3 +9,8 @@ if(SERVOTUNE_WITH_IPOPT)
   target_compile_definitions(servotune_sdk PUBLIC SERVOTUNE_WITH_IPOPT=1)
 endif()
 target_compile_definitions(servotune_sdk PRIVATE SERVOTUNE_DEFAULT_PLUGIN_DIR="${SERVOTUNE_PLUGIN_DIR}")
+# LAPACK from Debian (liblapack-dev, liblapacke-dev): the ordered real Schur form (dgees) and
+# Sylvester solver (dtrsyl) of the riccati module.
+find_package(LAPACK REQUIRED)
+find_library(LAPACKE_LIBRARY lapacke REQUIRED)
+target_link_libraries(servotune_sdk PUBLIC ${LAPACKE_LIBRARY} LAPACK::LAPACK)
