@@ -127,4 +127,27 @@ StatusOr<DiscreteTf> TustinTf(const ContinuousTf& tf, double sample_time_s, doub
   return d;
 }
 
+StatusOr<StateSpace> Tustin(const StateSpace& continuous, double sample_time_s, double prewarp_hz) {
+  if (Status s = continuous.Validate("model"); !s.ok()) return s;
+  if (continuous.discrete())
+    return InvalidArgument("model.sample_time_s", "the model is already discrete");
+  StatusOr<double> c = TustinConstant(sample_time_s, prewarp_hz);
+  if (!c.ok()) return c.status();
+  const int n = continuous.states();
+  const Eigen::MatrixXd id = Eigen::MatrixXd::Identity(n, n);
+  const Eigen::PartialPivLU<Eigen::MatrixXd> lu(*c * id - continuous.A);
+  if (n > 0 && !(lu.rcond() > 1e-14))
+    return Status(StatusCode::kFailed, "c I - A is singular: a pole at s = c = " + Num(*c) +
+                                           " rad/s, which the Tustin map sends to z = infinity");
+  StateSpace d;
+  d.sample_time_s = sample_time_s;
+  const double root = std::sqrt(2.0 * (*c));
+  const Eigen::MatrixXd m = lu.solve(id);  // M = (c I - A)^-1
+  d.A = m * (*c * id + continuous.A);
+  d.B = root * m * continuous.B;
+  d.C = root * continuous.C * m;
+  d.D = continuous.D + continuous.C * m * continuous.B;
+  return d;
+}
+
 }  // namespace servotune::lti

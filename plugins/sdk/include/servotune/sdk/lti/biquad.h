@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "servotune/sdk/lti/state_space.h"
 #include "servotune/sdk/lti/transfer_function.h"
 #include "servotune/sdk/status.h"
 
@@ -56,6 +57,13 @@ StatusOr<BiquadCascade> Series(const BiquadCascade& a, const BiquadCascade& b);
 // num are pure delays) grouped into second-order sections as in Tustin(), the ratio of the first
 // non-zero coefficients as the gain. For controllers given as rational functions in z^-1.
 StatusOr<BiquadCascade> ToBiquadCascade(const DiscreteTf& tf);
+
+// A discrete single-input single-output state-space model as a cascade: the poles are the
+// eigenvalues of A, the zeros those of A - B C / D, grouped and paired into sections as in
+// Tustin(), the gain D = H(z = infinity). So H(z) = D prod (z - z_i) / prod (z - p_i) of a model
+// with D != 0 (what the Tustin map makes of a continuous model, D_d = H(s = c)); a model with
+// D = 0 is refused (kInvalidArgument naming "D"), one with B = 0 or C = 0 is the gain D.
+StatusOr<BiquadCascade> ToBiquadCascade(const StateSpace& discrete_siso);
 
 // A running filter for sample-by-sample simulation: direct form II transposed per section,
 // s1 <- b1 x - a1 y + s2, s2 <- b2 x - a2 y, y = b0 x + s1, the gain applied at the input.

@@ -11,6 +11,7 @@
 #include <Eigen/Dense>
 
 #include "servotune/sdk/lti/biquad.h"
+#include "servotune/sdk/lti/state_space.h"
 #include "servotune/sdk/lti/transfer_function.h"
 #include "servotune/sdk/status.h"
 
@@ -44,5 +45,11 @@ StatusOr<BiquadCascade> Tustin(const ContinuousTf& tf, double sample_time_s, dou
 // rational function in z^-1 (num and den multiplied by (1 + z^-1)^n, n = deg den). Fine for low
 // orders; Tustin() is the numerically sound form for high orders.
 StatusOr<DiscreteTf> TustinTf(const ContinuousTf& tf, double sample_time_s, double prewarp_hz);
+
+// The same map on a state-space model (any number of inputs and outputs): with M = (c I - A)^-1,
+//   A_d = M (c I + A),  B_d = sqrt(2c) M B,  C_d = sqrt(2c) C M,  D_d = D + C M B,
+// whose transfer function is H(c (z - 1) / (z + 1)) (the split of 2c between B_d and C_d keeps
+// them of one size). Needs a continuous model; fails when c I - A is singular (a pole at s = c).
+StatusOr<StateSpace> Tustin(const StateSpace& continuous, double sample_time_s, double prewarp_hz);
 
 }  // namespace servotune::lti
