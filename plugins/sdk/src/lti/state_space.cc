@@ -4,6 +4,7 @@
 #include <numbers>
 
 #include "lti/check.h"
+#include "servotune/sdk/lti/interconnect.h"
 #include "servotune/sdk/lti/polynomial.h"
 
 namespace servotune::lti {
@@ -182,22 +183,58 @@ StatusOr<StateSpace> Lift(const StateSpace& discrete, int n) {
   return l;
 }
 
+namespace {
+
+// X = (lambda I - H)^-1 R for an upper Hessenberg H, overwriting R: Gaussian elimination of the one
+// subdiagonal with row interchanges (Laub, "Efficient multivariable frequency response
+// computations", IEEE TAC 26(2), 1981), O(n^2) per right-hand side instead of O(n^3).
+void HessenbergSolve(const Eigen::MatrixXd& h, Complex lambda, Eigen::MatrixXcd* m,
+                     Eigen::MatrixXcd* r) {
+  const Eigen::Index n = h.rows();
+  *m = -h.cast<Complex>();
+  m->diagonal().array() += lambda;
+  for (Eigen::Index k = 0; k + 1 < n; ++k) {
+    if (std::norm((*m)(k + 1, k)) > std::norm((*m)(k, k))) {
+      m->row(k).tail(n - k).swap(m->row(k + 1).tail(n - k));
+      r->row(k).swap(r->row(k + 1));
+    }
+    if ((*m)(k + 1, k) == 0.0) continue;
+    const Complex l = (*m)(k + 1, k) / (*m)(k, k);
+    m->row(k + 1).tail(n - k - 1) -= l * m->row(k).tail(n - k - 1);
+    r->row(k + 1) -= l * r->row(k);
+  }
+  m->triangularView<Eigen::Upper>().solveInPlace(*r);
+}
+
+}  // namespace
+
 StatusOr<frf::Frf> FrequencyResponse(const StateSpace& model, const Eigen::ArrayXd& freq_hz) {
   if (Status s = model.Validate("model"); !s.ok()) return s;
   if (Status s = internal::CheckGrid(freq_hz); !s.ok()) return s;
   const Eigen::Index n = model.states();
   frf::Frf out(freq_hz, model.outputs(), model.inputs());
   out.sample_time_s = model.sample_time_s;
-  const Eigen::MatrixXcd a = model.A.cast<Complex>(), b = model.B.cast<Complex>();
-  const Eigen::MatrixXcd c = model.C.cast<Complex>(), d = model.D.cast<Complex>();
-  Eigen::MatrixXcd resolvent(n, n);
+  // On the balanced realisation (an exact power-of-two state scaling, so a badly scaled model
+  // loses no accuracy in the orthogonal reduction) A = Q H Q^T once; then
+  // C (lambda I - A)^-1 B = (C Q) (lambda I - H)^-1 (Q^T B).
+  const StateSpace balanced = BalanceStates(model).model;
+  Eigen::MatrixXd h = balanced.A, qb = balanced.B, cq = balanced.C;
+  if (n > 2) {
+    const Eigen::HessenbergDecomposition<Eigen::MatrixXd> hessenberg(balanced.A);
+    h = hessenberg.matrixH();
+    const Eigen::MatrixXd q = hessenberg.matrixQ();
+    qb = q.transpose() * balanced.B;
+    cq = balanced.C * q;
+  }
+  const Eigen::MatrixXcd c = cq.cast<Complex>(), d = model.D.cast<Complex>();
+  Eigen::MatrixXcd work(n, n), x(n, model.inputs());
   for (Eigen::Index k = 0; k < freq_hz.size(); ++k) {
     const double w = 2.0 * std::numbers::pi * freq_hz[k];
     const Complex lambda =
         model.discrete() ? std::polar(1.0, w * model.sample_time_s) : Complex(0.0, w);
-    resolvent = -a;
-    resolvent.diagonal().array() += lambda;
-    out.set(static_cast<int>(k), c * resolvent.partialPivLu().solve(b) + d);
+    x = qb.cast<Complex>();
+    HessenbergSolve(h, lambda, &work, &x);
+    out.set(static_cast<int>(k), c * x + d);
   }
   return out;
 }

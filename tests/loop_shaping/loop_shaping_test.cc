@@ -1,0 +1,333 @@
+// The loop_shaping plugin (issue 18) on the bundled 3-DOF stage (deploy/examples,
+// clients/sim/make_stage_3dof.py): gamma_min and the controllers against Octave's ncfsyn on the
+// same plant and weights (one octave-cli run for the whole suite), the Riccati residuals,
+// closed-loop stability by eigenvalues and by the Nyquist count, the claims of B Section V (Table
+// I, Fig. 10), the CLI, and bad input.
+#include "loop_shaping.h"
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+
+#include "modal_plant.h"
+#include "octave_reference.h"
+#include "servotune/sdk/json.h"
+#include "servotune/sdk/lti/interconnect.h"
+#include "servotune/sdk/real_matrix.h"
+
+namespace servotune::loop_shaping {
+namespace {
+
+const std::string kExample =
+    std::string(SERVOTUNE_SOURCE_DIR) + "/deploy/examples/loop_shaping_request.json";
+
+v1::LoopShapingRequest ExampleRequest() {
+  v1::LoopShapingRequest r;
+  Status s = ReadJsonFile(kExample, &r);
+  EXPECT_TRUE(s.ok()) << s.ToString();
+  return r;
+}
+
+lti::StateSpace FromProto(const v1::LoopShapingStateSpace& p) {
+  lti::StateSpace s;
+  s.A = *servotune::FromProto(p.a(), "a");
+  s.B = *servotune::FromProto(p.b(), "b");
+  s.C = *servotune::FromProto(p.c(), "c");
+  s.D = *servotune::FromProto(p.d(), "d");
+  s.sample_time_s = p.sample_time_s();
+  return s;
+}
+
+double MaxRelativeDifference(const frf::Frf& a, const frf::Frf& b) {
+  double worst = 0.0;
+  for (int k = 0; k < a.points(); ++k)
+    worst = std::max(worst, (a.at(k) - b.at(k)).norm() / b.at(k).norm());
+  return worst;
+}
+
+double Db(double x) { return 20.0 * std::log10(x); }
+
+// The example designed once, and Octave's ncfsyn once, for every test of the suite.
+class LoopShapingExample : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    request_ = new v1::LoopShapingRequest(ExampleRequest());
+    result_ = new v1::LoopShapingResult;
+    design_status_ = new Status(Design(*request_, result_));
+    if (!design_status_->ok()) return;
+    plant_ = new lti::StateSpace(ReadModalPlant(request_->modes())->Realisation());
+    grid_ = new Eigen::ArrayXd((Eigen::ArrayXd::LinSpaced(300, 0.0, std::log(5000.0))).exp());
+    std::vector<testing::OctaveDesignInput> designs;
+    for (const v1::LoopShapingDesign* d : {&result_->classical(), &result_->multivariable()})
+      designs.push_back({d->name(), FromProto(d->w1()), FromProto(d->w2())});
+    const std::string dir = ::testing::TempDir() + "loop_shaping_octave";
+    std::filesystem::create_directories(dir);
+    octave_ = new StatusOr<std::vector<testing::OctaveDesignOutput>>(
+        testing::RunOctaveNcfsyn(dir, *plant_, designs, result_->gamma_factor(), *grid_));
+  }
+
+  void SetUp() override { ASSERT_TRUE(design_status_->ok()) << design_status_->ToString(); }
+
+  static const v1::LoopShapingDesign& Designs(int i) {
+    return i == 0 ? result_->classical() : result_->multivariable();
+  }
+
+  static v1::LoopShapingRequest* request_;
+  static v1::LoopShapingResult* result_;
+  static Status* design_status_;
+  static lti::StateSpace* plant_;
+  static Eigen::ArrayXd* grid_;
+  static StatusOr<std::vector<testing::OctaveDesignOutput>>* octave_;
+};
+
+v1::LoopShapingRequest* LoopShapingExample::request_ = nullptr;
+v1::LoopShapingResult* LoopShapingExample::result_ = nullptr;
+Status* LoopShapingExample::design_status_ = nullptr;
+lti::StateSpace* LoopShapingExample::plant_ = nullptr;
+Eigen::ArrayXd* LoopShapingExample::grid_ = nullptr;
+StatusOr<std::vector<testing::OctaveDesignOutput>>* LoopShapingExample::octave_ = nullptr;
+
+TEST_F(LoopShapingExample, GammaAndControllersAgreeWithOctaveNcfsyn) {
+  ASSERT_TRUE(octave_->ok()) << octave_->status().ToString();
+  for (int i = 0; i < 2; ++i) {
+    const v1::LoopShapingDesign& d = Designs(i);
+    const testing::OctaveDesignOutput& o = (**octave_)[i];
+    SCOPED_TRACE(d.name());
+    // gamma_min: ncfsyn's optimal loop has ||N||_inf = gamma_min exactly.
+    EXPECT_NEAR(d.gamma_min(), o.gamma_min, 1e-6 * o.gamma_min);
+    EXPECT_NEAR(d.gamma(), o.gamma_level, 1e-6 * o.gamma_level);
+    // The four-block peak on the grid is a lower bound of the achieved norm and close to it.
+    EXPECT_LE(d.achieved_gamma_grid(), o.gamma_achieved * (1.0 + 1e-6));
+    EXPECT_GE(d.achieved_gamma_grid(), 0.98 * o.gamma_achieved);
+    const frf::Frf c = *lti::FrequencyResponse(FromProto(d.controller()), *grid_);
+    const frf::Frf ks = *lti::FrequencyResponse(FromProto(d.shaped_controller()), *grid_);
+    EXPECT_LT(MaxRelativeDifference(c, o.controller), 1e-6);
+    EXPECT_LT(MaxRelativeDifference(ks, o.shaped_controller), 1e-6);
+    std::printf(
+        "%-14s gamma_min %.12g (ncfsyn %.12g), gamma %.12g (%.12g); max rel. FRF "
+        "difference C %.2e, K_s %.2e\n",
+        d.name().c_str(), d.gamma_min(), o.gamma_min, d.gamma(), o.gamma_level,
+        MaxRelativeDifference(c, o.controller), MaxRelativeDifference(ks, o.shaped_controller));
+  }
+}
+
+TEST_F(LoopShapingExample, RiccatiResidualsAreBelow1e10) {
+  for (int i = 0; i < 2; ++i) {
+    ASSERT_EQ(Designs(i).riccati_size(), 2);
+    for (const v1::SolverSummary& s : Designs(i).riccati()) {
+      EXPECT_EQ(s.termination(), "converged");
+      EXPECT_LT(s.primal_residual(), 1e-10) << s.full_report();
+    }
+  }
+  EXPECT_LT(result_->outcome().solver().primal_residual(), 1e-10);
+}
+
+TEST_F(LoopShapingExample, ClosedLoopsAreStableByEigenvaluesAndByNyquist) {
+  for (int i = 0; i < 2; ++i) {
+    const v1::LoopShapingDesign& d = Designs(i);
+    SCOPED_TRACE(d.name());
+    EXPECT_TRUE(d.closed_loop_stable());
+    // The same closed loop built here from the returned controller: y = P (d - C y).
+    StatusOr<lti::StateSpace> sp = lti::Feedback(*plant_, FromProto(d.controller()), -1);
+    ASSERT_TRUE(sp.ok());
+    const double abscissa =
+        Eigen::EigenSolver<Eigen::MatrixXd>(sp->A, false).eigenvalues().real().maxCoeff();
+    EXPECT_LT(abscissa, 0.0);
+    EXPECT_NEAR(abscissa, d.closed_loop_abscissa_rad_s(), 1e-6 * std::abs(abscissa));
+    ASSERT_EQ(d.nyquist_size(), 2);  // model and measured
+    for (const v1::LoopShapingNyquist& n : d.nyquist()) {
+      EXPECT_TRUE(n.stable()) << n.data();
+      EXPECT_EQ(n.closed_loop_unstable_poles(), 0) << n.data();
+      EXPECT_EQ(n.poles_at_origin(), 9) << n.data();  // 3 double integrators + 3 of W_11
+    }
+  }
+  EXPECT_TRUE(result_->outcome().feasible()) << result_->outcome().explanation();
+}
+
+// B Section V: the multivariable weighting damps the first resonance (Table I) and lowers SP in
+// [40, 200] Hz along its direction only (Fig. 10).
+TEST_F(LoopShapingExample, MultivariableWeightingDampsOnlyTheTargetedDirection) {
+  const v1::LoopShapingDesign& a = result_->classical();
+  const v1::LoopShapingDesign& b = result_->multivariable();
+  const double zeta_plant = result_->plant_targeted_pole().zeta();
+  const double zeta_a = a.targeted_pole().zeta(), zeta_b = b.targeted_pole().zeta();
+  std::printf("Table I          plant            classical        multivariable\n");
+  std::printf("  this stage     zeta %.5f     zeta %.3f       zeta %.3f\n", zeta_plant, zeta_a,
+              zeta_b);
+  std::printf("  B on its stage zeta 0.00437     zeta 0.195       zeta 0.529\n");
+  std::printf(
+      "  poles [rad/s]  %.2f%+.1fj   %.1f%+.1fj   %.1f%+.1fj (B: -3.89+809j, "
+      "-166+833j, -605+969j)\n",
+      result_->plant_targeted_pole().re_rad_s(), result_->plant_targeted_pole().im_rad_s(),
+      a.targeted_pole().re_rad_s(), a.targeted_pole().im_rad_s(), b.targeted_pole().re_rad_s(),
+      b.targeted_pole().im_rad_s());
+  EXPECT_NEAR(zeta_plant, 0.00437, 1e-12);
+  EXPECT_GT(zeta_a, 5.0 * zeta_plant);  // the classical H-infinity design damps it already
+  EXPECT_GT(zeta_b, 2.0 * zeta_a);      // the multivariable one much more
+  EXPECT_GT(zeta_b - zeta_a, 0.2);
+
+  const Eigen::ArrayXd grid =
+      Eigen::Map<const Eigen::ArrayXd>(result_->freq_hz().data(), result_->freq_hz_size());
+  const Eigen::MatrixXd sv_a = *servotune::FromProto(a.sp_singular_values(), "a");
+  const Eigen::MatrixXd sv_b = *servotune::FromProto(b.sp_singular_values(), "b");
+  const Eigen::MatrixXd other_a = *servotune::FromProto(a.sp_other_singular_values(), "a");
+  const Eigen::MatrixXd other_b = *servotune::FromProto(b.sp_other_singular_values(), "b");
+  double max_a = 0.0, max_b = 0.0, other_change_db = 0.0;
+  int points = 0;
+  for (int k = 0; k < grid.size(); ++k) {
+    if (grid[k] < 40.0 || grid[k] > 200.0) continue;
+    ++points;
+    max_a = std::max(max_a, sv_a(k, 0));
+    max_b = std::max(max_b, sv_b(k, 0));
+    for (int i = 0; i < other_a.cols(); ++i)
+      other_change_db = std::max(other_change_db, std::abs(Db(other_b(k, i)) - Db(other_a(k, i))));
+  }
+  std::printf(
+      "max sigma(SP) in [40, 200] Hz: classical %.2f dB, multivariable %.2f dB; the other "
+      "directions change by at most %.3f dB (%d grid points)\n",
+      Db(max_a), Db(max_b), other_change_db, points);
+  EXPECT_GT(points, 100);
+  EXPECT_NEAR(Db(max_a), Db(a.sp_max_in_band()), 1e-9);
+  EXPECT_LT(Db(max_b), Db(max_a) - 2.0);
+  EXPECT_LT(other_change_db, 1.0);
+}
+
+TEST_F(LoopShapingExample, DecouplingsDiagonaliseTheirParts) {
+  const ModalPlant plant = *ReadModalPlant(request_->modes());
+  const Eigen::MatrixXd t_u1 = *servotune::FromProto(result_->t_u1(), "t_u1", 3, 3);
+  const Eigen::MatrixXd t_y1 = *servotune::FromProto(result_->t_y1(), "t_y1", 3, 3);
+  const Eigen::MatrixXd t_u2 = *servotune::FromProto(result_->t_u2(), "t_u2", 3, 3);
+  const Eigen::MatrixXd t_y2 = *servotune::FromProto(result_->t_y2(), "t_y2", 3, 3);
+  // Prop. 9: T_y1 P_rb T_u1 diagonal; Prop. 11: T_y2 P_flex(0) T_u2 diagonal.
+  Eigen::MatrixXd rb = t_y1 * plant.RigidBodyResidue() * t_u1;
+  Eigen::MatrixXd flex = t_y2 * plant.FlexibleStaticGain(0, 99) * t_u2;
+  const double rb_scale = rb.norm(), flex_scale = flex.norm();
+  rb.diagonal().setZero();
+  flex.diagonal().setZero();
+  EXPECT_LT(rb.norm(), 1e-14 * rb_scale);
+  EXPECT_LT(flex.norm(), 1e-14 * flex_scale);
+  EXPECT_LT(result_->assumption10_ratio(), 0.5);
+  EXPECT_GT(result_->targeted_alignment(), 0.99);
+}
+
+TEST_F(LoopShapingExample, BiquadsReproduceTheDiscreteController) {
+  for (int i = 0; i < 2; ++i) {
+    const v1::LoopShapingDesign& d = Designs(i);
+    EXPECT_EQ(d.controller_discrete().sample_time_s(), request_->sample_time_s());
+    ASSERT_EQ(d.controller_biquads_size(), 9) << d.name();
+    for (const v1::LoopShapingEntryFilter& f : d.controller_biquads())
+      EXPECT_LT(f.max_relative_error(), 1e-6) << d.name() << " " << f.output() << f.input();
+  }
+}
+
+TEST_F(LoopShapingExample, OutcomeCarriesTheHeadlineFigures) {
+  const v1::DesignOutcome& o = result_->outcome();
+  EXPECT_NE(o.report().find("Table I"), std::string::npos);
+  bool damping = false;
+  for (const v1::Metric& m : o.metrics())
+    if (m.name() == "targeted_pole_damping") {
+      damping = true;
+      EXPECT_EQ(m.before(), result_->classical().targeted_pole().zeta());
+      EXPECT_EQ(m.after(), result_->multivariable().targeted_pole().zeta());
+    }
+  EXPECT_TRUE(damping);
+}
+
+// ---- the CLI and bad input ----------------------------------------------------------------------
+
+int RunCommand(const std::string& command) {
+  const int rc = std::system(command.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+TEST(LoopShapingCli, ExampleRequestThroughTheCli) {
+  const std::string out = ::testing::TempDir() + "loop_shaping_cli_result.json";
+  std::filesystem::remove(out);
+  ASSERT_EQ(RunCommand(std::string(SERVOTUNE_BINARY_DIR) + "/bin/servotune design loop_shaping " +
+                       "--local --request " + kExample + " --plugin-dir " + SERVOTUNE_PLUGIN_DIR +
+                       " --out " + out + " > /dev/null"),
+            0);
+  v1::LoopShapingResult result;
+  ASSERT_TRUE(ReadJsonFile(out, &result).ok());
+  EXPECT_TRUE(result.outcome().feasible());
+  EXPECT_GT(result.multivariable().targeted_pole().zeta(),
+            result.classical().targeted_pole().zeta());
+}
+
+struct BadInput {
+  const char* what;
+  void (*mutate)(v1::LoopShapingRequest*);
+  const char* field;
+  const char* says;  // a piece of the message
+};
+
+TEST(LoopShapingInput, BadInputIsRejectedNamingTheField) {
+  const v1::LoopShapingRequest good = ExampleRequest();
+  const BadInput cases[] = {
+      {"non-square",
+       [](v1::LoopShapingRequest* r) { r->mutable_modes(4)->mutable_c()->RemoveLast(); },
+       "modes[4].c", "square"},
+      {"no rigid-body modes",
+       [](v1::LoopShapingRequest* r) {
+         for (int i = 0; i < 3; ++i) {
+           r->mutable_modes(i)->set_omega_hz(1.0 + i);
+           r->mutable_modes(i)->set_zeta(0.01);
+         }
+       },
+       "modes", "rigid-body"},
+      {"rigid-body modes of rank 2",
+       [](v1::LoopShapingRequest* r) { r->mutable_modes()->DeleteSubrange(2, 1); }, "modes",
+       "rank 2"},
+      {"f_1 >= f_2", [](v1::LoopShapingRequest* r) { r->set_crossover_low_hz(28.0); },
+       "crossover_low_hz", "not below"},
+      {"f_3 <= f_2", [](v1::LoopShapingRequest* r) { r->set_damping_band_high_hz(20.0); },
+       "damping_band_high_hz", "not above"},
+      {"band above Nyquist", [](v1::LoopShapingRequest* r) { r->set_sample_time_s(1.0 / 400.0); },
+       "damping_band_high_hz", "Nyquist"},
+      {"Assumption 10 violated",
+       [](v1::LoopShapingRequest* r) {
+         for (int i = 6; i < r->modes_size(); ++i)
+           for (int k = 0; k < 3; ++k) r->mutable_modes(i)->set_b(k, 40.0 * r->modes(i).b(k));
+       },
+       "modes", "Assumption 10"},
+      {"gamma factor 1", [](v1::LoopShapingRequest* r) { r->set_gamma_factor(1.0); },
+       "gamma_factor", "not > 1"},
+      {"undamped flexible mode",
+       [](v1::LoopShapingRequest* r) { r->mutable_modes(5)->set_zeta(0); }, "modes[5].zeta",
+       "zeta > 0"},
+      {"crossover outside [f_1, f_2]", [](v1::LoopShapingRequest* r) { r->set_crossover_hz(40); },
+       "crossover_hz", "outside"},
+      {"measured 2 x 2",
+       [](v1::LoopShapingRequest* r) {
+         v1::FrequencyResponse m;
+         m.add_freq_hz(1.0);
+         m.set_outputs(2);
+         m.set_inputs(2);
+         for (int i = 0; i < 4; ++i) {
+           m.add_re(1.0);
+           m.add_im(0.0);
+         }
+         *r->mutable_measured() = m;
+       },
+       "measured", "3 x 3"},
+      {"NaN in b", [](v1::LoopShapingRequest* r) { r->mutable_modes(1)->set_b(2, NAN); },
+       "modes[1].b[2]", "not finite"},
+  };
+  for (const BadInput& c : cases) {
+    v1::LoopShapingRequest r = good;
+    c.mutate(&r);
+    v1::LoopShapingResult result;
+    const Status s = Design(r, &result);
+    EXPECT_EQ(s.code(), StatusCode::kInvalidArgument) << c.what << ": " << s.ToString();
+    EXPECT_EQ(s.field(), c.field) << c.what << ": " << s.ToString();
+    EXPECT_NE(s.message().find(c.says), std::string::npos) << c.what << ": " << s.ToString();
+  }
+}
+
+}  // namespace
+}  // namespace servotune::loop_shaping
