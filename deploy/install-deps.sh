@@ -9,7 +9,7 @@ PACKAGES=(
   cyclonedds-dev cyclonedds-tools
   libprotobuf-dev protobuf-compiler
   libgtest-dev libgmock-dev libbenchmark-dev libsqlite3-dev
-  liblapack-dev liblapacke-dev
+  liblapack-dev liblapacke-dev octave octave-control
   python3 python3-numpy python3-scipy python3-cvxopt python3-matplotlib
 )
 

@@ -98,7 +98,7 @@ def main(out_dir):
         "crossover_high_hz": 28.0,
         "damping_band_high_hz": 250.0,
         "rolloff_hz": 500.0,
-        "derivative_gain": 0.5,
+        "derivative_gain": 0.3,
         "gamma_factor": 1.1,
         "sample_time_s": SAMPLE_TIME_S,
         "performance_low_hz": 40.0,

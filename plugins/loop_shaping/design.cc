@@ -44,9 +44,10 @@ void EntryCascades(const DesignInputs& inputs, DesignEvaluation* d) {
 
 void AddPoleNeighbourhood(Complex pole, double low_hz, double high_hz, std::vector<double>* grid) {
   const double f = PoleHz(pole), zeta = PoleDamping(pole);
-  if (!(zeta > 0.0) || zeta >= 0.1 || f <= low_hz || f >= high_hz) return;
-  for (int i = -20; i <= 20; ++i) {
-    const double g = f * (1.0 + zeta * 0.5 * i);  // steps of zeta f / 2 across +-10 zeta f
+  // Above zeta 0.03 the half-power band 2 zeta f holds 4 or more points of the log grid.
+  if (!(zeta > 0.0) || zeta >= 0.03 || f <= low_hz || f >= high_hz) return;
+  for (int i = -10; i <= 10; ++i) {
+    const double g = f * (1.0 + zeta * 0.5 * i);  // steps of zeta f / 2 across +-5 zeta f
     if (g > low_hz && g < high_hz) grid->push_back(g);
   }
 }

@@ -52,8 +52,9 @@ StatusOr<DesignEvaluation> SynthesizeDesign(const std::string& name, const Desig
                                             const lti::StateSpace& plant, const Weights& weights,
                                             Complex first_resonance);
 
-// The default grid (request.proto's freq_hz): log-spaced points merged with 41 points across
-// every lightly damped (zeta < 0.1) pole of the plant, of the controllers and of the closed loops.
+// The default grid (loop_shaping.proto's freq_hz): 600 log-spaced points merged with 21 points in
+// steps of zeta f / 2 across every lightly damped (zeta < 0.03) pole of the plant, of the
+// controllers and of the closed loops, so the phase of det(I + L) moves little between neighbours.
 Eigen::ArrayXd DefaultGrid(const DesignInputs& inputs,
                            const std::vector<const DesignEvaluation*>& designs);
 

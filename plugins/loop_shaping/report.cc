@@ -1,6 +1,7 @@
 // The report of a loop-shaping result (DesignOutcome.report): Procedure 13 step by step, then the
 // two designs side by side as B's Table I and Fig. 10 compare them.
 #include <cmath>
+#include <numbers>
 #include <string>
 
 #include "result.h"
@@ -22,9 +23,9 @@ std::string PoleText(Complex p) {
                 PoleDamping(p));
 }
 
+// "stable, N 0, P 0, 9 at 0": encirclements, open-loop RHP poles (of C), poles at the origin.
 std::string NyquistText(const mimo::NyquistResult& r) {
-  return Format("%s (%d encirclements, %d RHP poles of C, %d at the origin)",
-                r.stable ? "stable" : "UNSTABLE", r.encirclements,
+  return Format("%s, N %d, P %d, %d at 0", r.stable ? "stable" : "UNSTABLE", r.encirclements,
                 r.closed_loop_unstable_poles + r.encirclements, r.poles_at_origin);
 }
 
@@ -82,11 +83,10 @@ std::string Report(const DesignInputs& in, const Directionality& d, const Design
                   a.closed_loop.abscissa),
            Format("%s, max Re %.3g", b.closed_loop.stable ? "stable" : "UNSTABLE",
                   b.closed_loop.abscissa));
-  r += Row("Nyquist on the model FRF", NyquistText(a.nyquist).substr(0, 26),
-           NyquistText(b.nyquist).substr(0, 26));
+  r += Row("Nyquist on the model FRF", NyquistText(a.nyquist), NyquistText(b.nyquist));
   if (a.measured_nyquist && b.measured_nyquist)
-    r += Row("Nyquist on the measured FRF", NyquistText(*a.measured_nyquist).substr(0, 26),
-             NyquistText(*b.measured_nyquist).substr(0, 26));
+    r += Row("Nyquist on the measured FRF", NyquistText(*a.measured_nyquist),
+             NyquistText(*b.measured_nyquist));
   const Eigen::ArrayXd& grid = a.controller_frf.freq_hz;
   const double lo = in.performance_low_hz, hi = in.performance_high_hz;
   r += Row(Format("max sigma(SP) [%g, %g] Hz", lo, hi).c_str(),
@@ -97,8 +97,8 @@ std::string Report(const DesignInputs& in, const Directionality& d, const Design
   r += Row("  other directions", Format("%.2f dB", Db(MaxInBand(grid, a.sp.others, lo, hi))),
            Format("%.2f dB", Db(MaxInBand(grid, b.sp.others, lo, hi))));
   r += "\nTable I (closed-loop pole of the first resonance, tracked along the root locus):\n";
-  r += "  plant          " + PoleText(std::polar(first.omega_rad_s, M_PI - std::acos(first.zeta))) +
-       "\n";
+  r += "  plant          " +
+       PoleText(std::polar(first.omega_rad_s, std::numbers::pi - std::acos(first.zeta))) + "\n";
   r += "  classical      " + PoleText(a.targeted_pole) + "\n";
   r += "  multivariable  " + PoleText(b.targeted_pole) + "\n";
   r += "  (B Table I on its stage: zeta 0.00437 -> 0.195 -> 0.529)\n";

@@ -61,7 +61,7 @@ Status ReadBands(const v1::LoopShapingRequest& r, DesignInputs* in) {
                                                 w.rolloff_hz, w.damping_band_high_hz));
   if (!std::isfinite(r.derivative_gain()) || r.derivative_gain() < 0.0)
     return InvalidArgument("derivative_gain", Format("%g is not >= 0", r.derivative_gain()));
-  w.derivative_gain = r.derivative_gain() > 0.0 ? r.derivative_gain() : 0.5;
+  w.derivative_gain = r.derivative_gain() > 0.0 ? r.derivative_gain() : 0.3;
   in->performance_low_hz =
       r.performance_low_hz() > 0.0 ? r.performance_low_hz() : w.crossover_high_hz;
   in->performance_high_hz =
