@@ -89,8 +89,16 @@ StatusOr<DesignEvaluation> SynthesizeDesign(const std::string& name, const Desig
   d.band_poles = PolesInBand(d.closed_loop.poles, inputs.weights.crossover_high_hz,
                              inputs.weights.damping_band_high_hz);
   StatusOr<Complex> tracked = TrackPole(plant, d.controller, first_resonance);
-  if (!tracked.ok()) return tracked.status();
-  d.targeted_pole = *tracked;
+  if (tracked.ok()) {
+    d.targeted_pole = *tracked;
+  } else {  // a reporting aid, not the design: fall back to the nearest closed-loop pole
+    d.targeted_pole = d.closed_loop.poles[0];
+    for (const Complex& p : d.closed_loop.poles)
+      if (std::abs(p - first_resonance) < std::abs(d.targeted_pole - first_resonance))
+        d.targeted_pole = p;
+    d.warnings.push_back(name + ": " + tracked.status().message() +
+                         "; the targeted pole is the closed-loop pole nearest the open-loop one");
+  }
   return d;
 }
 

@@ -70,7 +70,7 @@ int Run(int repeats) {
   options.gamma_factor = result.gamma_factor();
   for (const v1::LoopShapingDesign* d : {&result.classical(), &result.multivariable()}) {
     const lti::StateSpace w1 = FromProto(d->w1()), w2 = FromProto(d->w2());
-    designs.push_back({d->name(), w1, w2});
+    designs.push_back({d->name(), plant, w1, w2});
     synthesis += MedianSeconds(repeats, [&] {
       const lti::StateSpace ps = *lti::Series(*lti::Series(w1, plant), w2);
       NcfSummary summary;
@@ -87,7 +87,7 @@ int Run(int repeats) {
   const std::string dir = std::filesystem::temp_directory_path() / "loop_shaping_bench";
   std::filesystem::create_directories(dir);
   const Eigen::ArrayXd grid = Eigen::ArrayXd::LinSpaced(10, 1.0, 1000.0);
-  auto octave = testing::RunOctaveNcfsyn(dir, plant, designs, result.gamma_factor(), grid, repeats);
+  auto octave = testing::RunOctaveNcfsyn(dir, designs, result.gamma_factor(), grid, repeats);
   if (!octave.ok()) {
     std::fprintf(stderr, "%s\n", octave.status().ToString().c_str());
     return 1;

@@ -15,6 +15,7 @@
 #include <memory>
 
 #include "modal_plant.h"
+#include "ncf_synthesis.h"
 #include "octave_reference.h"
 #include "servotune/sdk/json.h"
 #include "servotune/sdk/lti/interconnect.h"
@@ -52,6 +53,22 @@ double MaxRelativeDifference(const frf::Frf& a, const frf::Frf& b) {
 
 double Db(double x) { return 20.0 * std::log10(x); }
 
+// The example of SLICOT SB10ID's documentation (also ncfsyn.m's test): 6 states, 2 inputs,
+// 3 outputs, D != 0, open-loop unstable.
+lti::StateSpace Sb10idExample() {
+  lti::StateSpace s;
+  s.A.resize(6, 6);
+  s.A << -1, 0, 4, 5, -3, -2, -2, 4, -7, -2, 0, 3, -6, 9, -5, 0, 2, -1, -8, 4, 7, -1, -3, 0, 2, 5,
+      8, -9, 1, -4, 3, -5, 8, 0, 2, -6;
+  s.B.resize(6, 2);
+  s.B << -3, -4, 2, 0, -5, -7, 4, -6, -3, 9, 1, -2;
+  s.C.resize(3, 6);
+  s.C << 1, -1, 2, -4, 0, -3, -3, 0, 5, -1, 1, 1, -7, 5, 0, -8, 2, -2;
+  s.D.resize(3, 2);
+  s.D << 1, -2, 0, 4, 5, -3;
+  return s;
+}
+
 // The example designed once, and Octave's ncfsyn once, for every test of the suite.
 class LoopShapingExample : public ::testing::Test {
  protected:
@@ -64,11 +81,15 @@ class LoopShapingExample : public ::testing::Test {
     grid_ = new Eigen::ArrayXd((Eigen::ArrayXd::LinSpaced(300, 0.0, std::log(5000.0))).exp());
     std::vector<testing::OctaveDesignInput> designs;
     for (const v1::LoopShapingDesign* d : {&result_->classical(), &result_->multivariable()})
-      designs.push_back({d->name(), FromProto(d->w1()), FromProto(d->w2())});
+      designs.push_back({d->name(), *plant_, FromProto(d->w1()), FromProto(d->w2())});
+    // And the bare synthesis on SLICOT's SB10ID example (non-square, D != 0, unstable), no weights.
+    designs.push_back({"sb10id_example", Sb10idExample(),
+                       lti::StaticGain(Eigen::MatrixXd::Identity(2, 2)),
+                       lti::StaticGain(Eigen::MatrixXd::Identity(3, 3))});
     const std::string dir = ::testing::TempDir() + "loop_shaping_octave";
     std::filesystem::create_directories(dir);
     octave_ = new StatusOr<std::vector<testing::OctaveDesignOutput>>(
-        testing::RunOctaveNcfsyn(dir, *plant_, designs, result_->gamma_factor(), *grid_));
+        testing::RunOctaveNcfsyn(dir, designs, result_->gamma_factor(), *grid_));
   }
 
   void SetUp() override { ASSERT_TRUE(design_status_->ok()) << design_status_->ToString(); }
@@ -114,6 +135,24 @@ TEST_F(LoopShapingExample, GammaAndControllersAgreeWithOctaveNcfsyn) {
         d.name().c_str(), d.gamma_min(), o.gamma_min, d.gamma(), o.gamma_level,
         MaxRelativeDifference(c, o.controller), MaxRelativeDifference(ks, o.shaped_controller));
   }
+}
+
+TEST_F(LoopShapingExample, BareSynthesisAgreesWithOctaveOnSlicotsExample) {
+  ASSERT_TRUE(octave_->ok()) << octave_->status().ToString();
+  const testing::OctaveDesignOutput& o = (**octave_)[2];
+  NcfOptions options;
+  options.gamma_factor = result_->gamma_factor();
+  NcfSummary summary;
+  StatusOr<lti::StateSpace> ks = NcfSynthesis(Sb10idExample(), options, &summary);
+  ASSERT_TRUE(ks.ok()) << ks.status().ToString();
+  EXPECT_NEAR(summary.gamma_min, o.gamma_min, 1e-6 * o.gamma_min);
+  EXPECT_NEAR(summary.gamma, o.gamma_level, 1e-9 * o.gamma_level);
+  EXPECT_LT(summary.control.relative_residual, 1e-12);
+  EXPECT_LT(summary.filter.relative_residual, 1e-12);
+  const frf::Frf k = *lti::FrequencyResponse(*ks, *grid_);
+  EXPECT_LT(MaxRelativeDifference(k, o.shaped_controller), 1e-8);
+  std::printf("SB10ID example: gamma_min %.12g (ncfsyn %.12g), K_s FRF within %.2e\n",
+              summary.gamma_min, o.gamma_min, MaxRelativeDifference(k, o.shaped_controller));
 }
 
 TEST_F(LoopShapingExample, RiccatiResidualsAreBelow1e10) {

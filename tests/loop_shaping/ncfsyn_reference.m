@@ -8,7 +8,7 @@
 %
 % reads <dir>/inputs.m, which defines
 %   names    cell array of design names, e.g. {"classical", "multivariable"}
-%   P        struct of the plant: P.a, P.b, P.c, P.d (continuous)
+%   P        cell array of structs (a, b, c, d) of the plant, one per design (continuous)
 %   W1, W2   cell arrays of structs (a, b, c, d), one per design
 %   factor   the gamma factor (> 1)
 %   freq_hz  the grid for the controller FRFs [Hz]
@@ -26,9 +26,9 @@ args = argv();
 dir = args{1};
 source(fullfile(dir, "inputs.m"));
 out = fopen(fullfile(dir, "outputs.txt"), "w");
-G = ss(P.a, P.b, P.c, P.d);
 w = 2 * pi * freq_hz(:);
 for i = 1:numel(names)
+  G = ss(P{i}.a, P{i}.b, P{i}.c, P{i}.d);
   w1 = ss(W1{i}.a, W1{i}.b, W1{i}.c, W1{i}.d);
   w2 = ss(W2{i}.a, W2{i}.b, W2{i}.c, W2{i}.d);
   Gs = prescale(w2 * G * w1);

@@ -41,15 +41,15 @@ frf::Frf ReadFrf(std::istream& in, const Eigen::ArrayXd& freq_hz, int outputs, i
 }  // namespace
 
 StatusOr<std::vector<OctaveDesignOutput>> RunOctaveNcfsyn(
-    const std::string& dir, const lti::StateSpace& plant,
-    const std::vector<OctaveDesignInput>& designs, double factor, const Eigen::ArrayXd& freq_hz,
-    int repeats) {
+    const std::string& dir, const std::vector<OctaveDesignInput>& designs, double factor,
+    const Eigen::ArrayXd& freq_hz, int repeats) {
   {
     std::ofstream in(dir + "/inputs.m");
     in << "names = {";
     for (const OctaveDesignInput& d : designs) in << "\"" << d.name << "\" ";
-    in << "};\n" << System("P", plant);
+    in << "};\n";
     for (size_t i = 0; i < designs.size(); ++i) {
+      in << System("P{" + std::to_string(i + 1) + "}", designs[i].plant);
       in << System("W1{" + std::to_string(i + 1) + "}", designs[i].w1);
       in << System("W2{" + std::to_string(i + 1) + "}", designs[i].w2);
     }
@@ -72,8 +72,9 @@ StatusOr<std::vector<OctaveDesignOutput>> RunOctaveNcfsyn(
   for (size_t i = 0; i < designs.size(); ++i) {
     OctaveDesignOutput r;
     out >> r.gamma_min >> r.gamma_level >> r.gamma_achieved;
-    r.controller = ReadFrf(out, freq_hz, plant.inputs(), plant.outputs());
-    r.shaped_controller = ReadFrf(out, freq_hz, plant.inputs(), plant.outputs());
+    const lti::StateSpace& p = designs[i].plant;
+    r.controller = ReadFrf(out, freq_hz, p.inputs(), p.outputs());
+    r.shaped_controller = ReadFrf(out, freq_hz, p.inputs(), p.outputs());
     out >> r.ncfsyn_time_s >> r.care_time_s;
     if (!out) return Status(StatusCode::kInternal, "outputs.txt is short");
     results.push_back(std::move(r));

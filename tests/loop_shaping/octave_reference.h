@@ -15,7 +15,7 @@ namespace servotune::loop_shaping::testing {
 
 struct OctaveDesignInput {
   std::string name;
-  lti::StateSpace w1, w2;
+  lti::StateSpace plant, w1, w2;
 };
 
 struct OctaveDesignOutput {
@@ -31,8 +31,7 @@ struct OctaveDesignOutput {
 // Writes <dir>/inputs.m, runs octave-cli on tests/loop_shaping/ncfsyn_reference.m, parses
 // <dir>/outputs.txt. kUnavailable when octave-cli cannot be run.
 StatusOr<std::vector<OctaveDesignOutput>> RunOctaveNcfsyn(
-    const std::string& dir, const lti::StateSpace& plant,
-    const std::vector<OctaveDesignInput>& designs, double factor, const Eigen::ArrayXd& freq_hz,
-    int repeats = 0);
+    const std::string& dir, const std::vector<OctaveDesignInput>& designs, double factor,
+    const Eigen::ArrayXd& freq_hz, int repeats = 0);
 
 }  // namespace servotune::loop_shaping::testing

@@ -6,6 +6,7 @@
 #include <complex>
 #include <numbers>
 
+#include "pseudorandom_matrix.h"
 #include "servotune/sdk/frf.h"
 #include "servotune/sdk/lti/biquad.h"
 #include "servotune/sdk/lti/interconnect.h"
@@ -15,14 +16,7 @@ namespace servotune::lti {
 namespace {
 
 Eigen::MatrixXd Pseudorandom(int rows, int cols, unsigned seed) {
-  Eigen::MatrixXd m(rows, cols);
-  unsigned state = seed;
-  for (int j = 0; j < cols; ++j)
-    for (int i = 0; i < rows; ++i) {
-      state = 1664525u * state + 1013904223u;
-      m(i, j) = 2.0 * (state / 4294967296.0) - 1.0;
-    }
-  return m;
+  return testing::PseudorandomMatrix(rows, cols, seed);
 }
 
 // A stable continuous model with n states, p outputs, m inputs.

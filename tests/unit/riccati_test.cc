@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "pseudorandom_matrix.h"
 #include "servotune/sdk/riccati/care.h"
 #include "servotune/sdk/riccati/lyapunov.h"
 #include "servotune/sdk/riccati/ordered_schur.h"
@@ -12,16 +13,8 @@
 namespace servotune::riccati {
 namespace {
 
-// A reproducible matrix with entries in [-1, 1] (a fixed linear congruential sequence).
 Eigen::MatrixXd Pseudorandom(int rows, int cols, unsigned seed) {
-  Eigen::MatrixXd m(rows, cols);
-  unsigned state = seed;
-  for (int j = 0; j < cols; ++j)
-    for (int i = 0; i < rows; ++i) {
-      state = 1664525u * state + 1013904223u;
-      m(i, j) = 2.0 * (state / 4294967296.0) - 1.0;
-    }
-  return m;
+  return testing::PseudorandomMatrix(rows, cols, seed);
 }
 
 TEST(OrderedSchur, StableEigenvaluesLeadAndTheFormIsExact) {
