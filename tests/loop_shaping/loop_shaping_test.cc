@@ -79,17 +79,6 @@ class LoopShapingExample : public ::testing::Test {
     if (!design_status_->ok()) return;
     plant_ = new lti::StateSpace(ReadModalPlant(request_->modes())->Realisation());
     grid_ = new Eigen::ArrayXd((Eigen::ArrayXd::LinSpaced(300, 0.0, std::log(5000.0))).exp());
-    std::vector<testing::OctaveDesignInput> designs;
-    for (const v1::LoopShapingDesign* d : {&result_->classical(), &result_->multivariable()})
-      designs.push_back({d->name(), *plant_, FromProto(d->w1()), FromProto(d->w2())});
-    // And the bare synthesis on SLICOT's SB10ID example (non-square, D != 0, unstable), no weights.
-    designs.push_back({"sb10id_example", Sb10idExample(),
-                       lti::StaticGain(Eigen::MatrixXd::Identity(2, 2)),
-                       lti::StaticGain(Eigen::MatrixXd::Identity(3, 3))});
-    const std::string dir = ::testing::TempDir() + "loop_shaping_octave";
-    std::filesystem::create_directories(dir);
-    octave_ = new StatusOr<std::vector<testing::OctaveDesignOutput>>(
-        testing::RunOctaveNcfsyn(dir, designs, result_->gamma_factor(), *grid_));
   }
 
   void SetUp() override { ASSERT_TRUE(design_status_->ok()) << design_status_->ToString(); }
@@ -103,7 +92,6 @@ class LoopShapingExample : public ::testing::Test {
   static Status* design_status_;
   static lti::StateSpace* plant_;
   static Eigen::ArrayXd* grid_;
-  static StatusOr<std::vector<testing::OctaveDesignOutput>>* octave_;
 };
 
 v1::LoopShapingRequest* LoopShapingExample::request_ = nullptr;
@@ -111,13 +99,26 @@ v1::LoopShapingResult* LoopShapingExample::result_ = nullptr;
 Status* LoopShapingExample::design_status_ = nullptr;
 lti::StateSpace* LoopShapingExample::plant_ = nullptr;
 Eigen::ArrayXd* LoopShapingExample::grid_ = nullptr;
-StatusOr<std::vector<testing::OctaveDesignOutput>>* LoopShapingExample::octave_ = nullptr;
 
+// One octave-cli run for both example designs and SLICOT's example (ctest runs every test in a
+// process of its own, so only this test starts Octave).
 TEST_F(LoopShapingExample, GammaAndControllersAgreeWithOctaveNcfsyn) {
-  ASSERT_TRUE(octave_->ok()) << octave_->status().ToString();
+  std::vector<testing::OctaveDesignInput> designs;
+  for (int i = 0; i < 2; ++i)
+    designs.push_back(
+        {Designs(i).name(), *plant_, FromProto(Designs(i).w1()), FromProto(Designs(i).w2())});
+  // The bare synthesis on SLICOT SB10ID's example (non-square, D != 0, unstable), no weights.
+  designs.push_back({"sb10id_example", Sb10idExample(),
+                     lti::StaticGain(Eigen::MatrixXd::Identity(2, 2)),
+                     lti::StaticGain(Eigen::MatrixXd::Identity(3, 3))});
+  const std::string dir = ::testing::TempDir() + "loop_shaping_octave";
+  std::filesystem::create_directories(dir);
+  StatusOr<std::vector<testing::OctaveDesignOutput>> octave =
+      testing::RunOctaveNcfsyn(dir, designs, result_->gamma_factor(), *grid_);
+  ASSERT_TRUE(octave.ok()) << octave.status().ToString();
   for (int i = 0; i < 2; ++i) {
     const v1::LoopShapingDesign& d = Designs(i);
-    const testing::OctaveDesignOutput& o = (**octave_)[i];
+    const testing::OctaveDesignOutput& o = (*octave)[i];
     SCOPED_TRACE(d.name());
     // gamma_min: ncfsyn's optimal loop has ||N||_inf = gamma_min exactly.
     EXPECT_NEAR(d.gamma_min(), o.gamma_min, 1e-6 * o.gamma_min);
@@ -135,11 +136,7 @@ TEST_F(LoopShapingExample, GammaAndControllersAgreeWithOctaveNcfsyn) {
         d.name().c_str(), d.gamma_min(), o.gamma_min, d.gamma(), o.gamma_level,
         MaxRelativeDifference(c, o.controller), MaxRelativeDifference(ks, o.shaped_controller));
   }
-}
-
-TEST_F(LoopShapingExample, BareSynthesisAgreesWithOctaveOnSlicotsExample) {
-  ASSERT_TRUE(octave_->ok()) << octave_->status().ToString();
-  const testing::OctaveDesignOutput& o = (**octave_)[2];
+  const testing::OctaveDesignOutput& o = (*octave)[2];
   NcfOptions options;
   options.gamma_factor = result_->gamma_factor();
   NcfSummary summary;
