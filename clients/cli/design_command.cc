@@ -31,10 +31,21 @@ const google::protobuf::FieldDescriptor* StringField(const google::protobuf::Mes
              : nullptr;
 }
 
+// The message that carries feasible / explanation / report: the result's DesignOutcome (field
+// `outcome`, issue 13) when the result has no top-level `report`, else the result itself.
+const google::protobuf::Message& VerdictSource(const google::protobuf::Message& m) {
+  const auto* outcome = m.GetDescriptor()->FindFieldByName("outcome");
+  if (StringField(m, "report") != nullptr || outcome == nullptr ||
+      outcome->type() != google::protobuf::FieldDescriptor::TYPE_MESSAGE || outcome->is_repeated())
+    return m;
+  return m.GetReflection()->GetMessage(m, outcome);
+}
+
 // A result with a top-level `bool feasible` that is false is a design without a solution: the
 // result is still written (it says what failed and what to relax, in `explanation` when it has
 // one), and the command ends with kInfeasible (exit 3) so scripts see it.
-Status DesignVerdict(const google::protobuf::Message& m) {
+Status DesignVerdict(const google::protobuf::Message& result) {
+  const google::protobuf::Message& m = VerdictSource(result);
   const auto* feasible = m.GetDescriptor()->FindFieldByName("feasible");
   if (feasible == nullptr || feasible->type() != google::protobuf::FieldDescriptor::TYPE_BOOL ||
       feasible->is_repeated() || m.GetReflection()->GetBool(m, feasible)) {
@@ -85,8 +96,9 @@ Status WriteResult(const CommandLine& cl, const std::string& message_type,
   if (!(f << *json << "\n")) {
     return InvalidArgument("--out", "cannot write '" + cl.Value("out") + "'");
   }
-  if (const auto* report = StringField(**message, "report")) {
-    std::cout << (*message)->GetReflection()->GetString(**message, report);
+  const google::protobuf::Message& source = VerdictSource(**message);
+  if (const auto* report = StringField(source, "report")) {
+    std::cout << source.GetReflection()->GetString(source, report);
   }
   return DesignVerdict(**message);
 }

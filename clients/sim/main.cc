@@ -5,6 +5,8 @@
 //                 [--basis position,velocity,acceleration,snap] [--local | --server]
 //                 [--out run.json] [--plugin-dir dir] [--timeout-s s]
 //
+//   servotune-sim multirate-ff --request r.json [--local | --server] [--out run.json]
+//
 // --local (the default) loads the ilc plugin into this process exactly as `servotune design
 // --local` does; --server sends every trial's update to servotuned over the DDS bus and waits for
 // its result. Exit codes as the CLI's: 0 ok, 2 bad input, 3 failed update, 4 no server / timeout.
@@ -21,6 +23,7 @@
 #include "bus/design_client.h"
 #include "command_line.h"
 #include "ilc_trials.h"
+#include "multirate_ff_command.h"
 #include "servotune/sdk/json.h"
 #include "servotune/sdk/plugin_loader.h"
 #include "simulated_machine.h"
@@ -173,10 +176,14 @@ int RunIlc(int argc, char** argv) {
 }  // namespace servotune::sim
 
 int main(int argc, char** argv) {
+  if (argc >= 2 && std::string(argv[1]) == "multirate-ff")
+    return servotune::sim::RunMultirateFfCommand(argc, argv);
   if (argc < 2 || std::string(argv[1]) != "ilc") {
     std::cerr << "usage: servotune-sim ilc --plant-file f.json [--trials 20] [--structure "
                  "full|diagonal] [--differentiator multirate_zoh|backward] [--mode basis|lifted] "
-                 "[--basis b1,b2,..] [--local|--server] [--out run.json]\n";
+                 "[--basis b1,b2,..] [--local|--server] [--out run.json]\n"
+                 "       servotune-sim multirate-ff --request r.json [--local|--server] "
+                 "[--out run.json]\n";
     return 2;
   }
   return servotune::sim::RunIlc(argc, argv);
