@@ -5,6 +5,8 @@
 #include <limits>
 #include <ostream>
 
+#include "servotune/sdk/real_matrix.h"
+
 namespace servotune::sim {
 namespace {
 
@@ -22,12 +24,12 @@ double Stacked(const std::vector<double>& rms) {
 }
 
 // u (inputs x K) on the machine's N samples: cut, or held at its last value.
-Eigen::MatrixXd OnMachineGrid(const v1::RealMatrix& m, int samples) {
-  const Eigen::MatrixXd u =
-      Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
-          m.data().data(), m.rows(), m.cols());
-  Eigen::MatrixXd out(u.rows(), samples);
-  for (int k = 0; k < samples; ++k) out.col(k) = u.col(std::min<Eigen::Index>(k, u.cols() - 1));
+StatusOr<Eigen::MatrixXd> OnMachineGrid(const v1::RealMatrix& m, int samples) {
+  auto u = ReadRealMatrix(m, "feedforward");
+  if (!u.ok()) return u.status();
+  if (u->cols() == 0) return InvalidArgument("feedforward", "is empty");
+  Eigen::MatrixXd out(u->rows(), samples);
+  for (int k = 0; k < samples; ++k) out.col(k) = u->col(std::min<Eigen::Index>(k, u->cols() - 1));
   return out;
 }
 
@@ -92,7 +94,9 @@ StatusOr<v1::MultirateFfSimRun> RunMultirateFf(const v1::MultirateFfRequest& req
     v1::MultirateFfSimDesign* out = run.add_designs();
     out->set_name(design.name());
     for (size_t m = 0; m < machines.size(); ++m) {
-      auto trial = machines[m].Run(OnMachineGrid(design.feedforward(), machines[m].samples()));
+      auto u = OnMachineGrid(design.feedforward(), machines[m].samples());
+      if (!u.ok()) return u.status();
+      auto trial = machines[m].Run(*u);
       if (!trial.ok()) return trial.status();
       for (size_t o = 0; o < trial->rms_continuous.size(); ++o) {
         if (m == 0) {

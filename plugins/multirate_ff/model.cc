@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "servotune/sdk/real_matrix.h"
 #include "servotune/sdk/text.h"
 
 namespace servotune::multirate_ff {
@@ -14,16 +15,7 @@ std::string Index(const std::string& field, int i) { return field + "[" + std::t
 
 StatusOr<Eigen::MatrixXd> ReadMatrix(const v1::RealMatrix& m, const std::string& field) {
   if (m.rows() == 0 || m.cols() == 0) return InvalidArgument(field, "is empty");
-  if (m.data_size() != static_cast<int64_t>(m.rows()) * m.cols())
-    return InvalidArgument(field + ".data", std::to_string(m.data_size()) + " values for " +
-                                                std::to_string(m.rows()) + " x " +
-                                                std::to_string(m.cols()));
-  for (int i = 0; i < m.data_size(); ++i)
-    if (!std::isfinite(m.data(i)))
-      return InvalidArgument(Index(field + ".data", i), Num(m.data(i)) + " is not finite");
-  return Eigen::MatrixXd(
-      Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
-          m.data().data(), m.rows(), m.cols()));
+  return ReadRealMatrix(m, field);
 }
 
 StatusOr<Model> ReadModal(const google::protobuf::RepeatedPtrField<v1::IlcSimMode>& modes,

@@ -5,6 +5,7 @@
 #include <limits>
 #include <sstream>
 
+#include "servotune/sdk/real_matrix.h"
 #include "servotune/sdk/text.h"
 
 namespace servotune::multirate_ff {
@@ -19,14 +20,6 @@ std::string ComplexText(std::complex<double> z) {
   return Short(z.real()) + (z.imag() < 0 ? "-" : "+") + Short(std::abs(z.imag())) + "j";
 }
 
-void WriteMatrix(const Eigen::MatrixXd& m, v1::RealMatrix* out) {
-  out->set_rows(static_cast<uint32_t>(m.rows()));
-  out->set_cols(static_cast<uint32_t>(m.cols()));
-  out->mutable_data()->Resize(static_cast<int>(m.size()), 0.0);
-  Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
-      out->mutable_data()->mutable_data(), m.rows(), m.cols()) = m;
-}
-
 void WriteEvaluation(const Evaluation& e, const Eigen::MatrixXd& gain,
                      v1::MultirateFfEvaluation* out) {
   for (size_t o = 0; o < e.rms.size(); ++o) {
@@ -34,8 +27,8 @@ void WriteEvaluation(const Evaluation& e, const Eigen::MatrixXd& gain,
     out->add_error_max(e.max[o]);
     out->add_error_rms_on_sample(e.rms_on_sample[o]);
   }
-  WriteMatrix(e.error, out->mutable_error());
-  if (gain.size() > 0) WriteMatrix(gain, out->mutable_gain());
+  WriteRealMatrix(e.error, out->mutable_error());
+  if (gain.size() > 0) WriteRealMatrix(gain, out->mutable_gain());
   out->set_state_tracking_error(e.state_tracking_error);
 }
 
@@ -104,7 +97,7 @@ void ResultWriter::AddDesign(const Approach& approach, const BuiltLaw& built,
   d->set_reference_sample_time_s(law.frame_samples * request_.sample_time_s());
   for (int sigma : law.multiplicities) d->add_multiplicities(static_cast<uint32_t>(sigma));
   d->set_sigma_c1(law.sigma_c1);
-  WriteMatrix(u, d->mutable_feedforward());
+  WriteRealMatrix(u, d->mutable_feedforward());
   for (Eigen::Index l = 0; l < u.rows(); ++l) {
     d->add_feedforward_rms(std::sqrt(u.row(l).squaredNorm() / std::max<Eigen::Index>(1, u.cols())));
     d->add_feedforward_max(u.cols() ? u.row(l).cwiseAbs().maxCoeff() : 0.0);

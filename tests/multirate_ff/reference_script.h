@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "servotune/sdk/json.h"
+#include "servotune/sdk/real_matrix.h"
 #include "servotune/v1/multirate_ff.pb.h"
 
 namespace servotune::multirate_ff::testing {
@@ -58,8 +59,8 @@ inline std::string WriteRows(const Eigen::MatrixXd& m) {
 }
 
 inline Eigen::MatrixXd Matrix(const v1::RealMatrix& m) {
-  return Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
-      m.data().data(), m.rows(), m.cols());
+  auto read = ReadRealMatrix(m, "matrix");
+  return read.ok() ? *read : Eigen::MatrixXd();
 }
 
 inline v1::MultirateFfRequest Example(const std::string& name) {

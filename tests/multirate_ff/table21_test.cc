@@ -159,3 +159,58 @@ TEST_F(Table21, PerformanceGainAsFigures26And27) {
 
 }  // namespace
 }  // namespace servotune::multirate_ff
+
+namespace servotune::multirate_ff {
+namespace {
+
+double CaseRms(const v1::MultirateFfResult& r, int design, bool truth) {
+  return truth ? r.designs(design).true_model().error_rms(0)
+               : r.designs(design).design_model().error_rms(0);
+}
+
+// Without approaches the plugin runs the Table 2.1 family itself: the same eight designs.
+TEST(Table21Family, DefaultApproachesAreTheEightCases) {
+  v1::MultirateFfRequest explicit_request = testing::Example("multirate_ff_table21.json");
+  explicit_request.set_skip_gain(true);
+  v1::MultirateFfRequest request = explicit_request;
+  request.clear_approaches();
+  v1::MultirateFfResult a, b;
+  ASSERT_TRUE(Design(explicit_request, &a).ok());
+  ASSERT_TRUE(Design(request, &b).ok());
+  ASSERT_EQ(b.designs_size(), 8);
+  for (int d = 0; d < 8; ++d) {
+    EXPECT_EQ(b.designs(d).kind(), a.designs(d).kind()) << d;
+    EXPECT_NEAR(CaseRms(b, d, false), CaseRms(a, d, false), 1e-12 * CaseRms(a, d, false)) << d;
+    EXPECT_NEAR(CaseRms(b, d, true), CaseRms(a, d, true), 1e-12 * CaseRms(a, d, true)) << d;
+  }
+}
+
+// The same model as a transfer function (2.101) in controllable canonical form (2.27): the
+// single-rate and multirate designs do not depend on the realisation.
+TEST(Table21Family, TransferFunctionGivesTheSameDesigns) {
+  v1::MultirateFfRequest modal = testing::Example("multirate_ff_table21.json");
+  modal.set_skip_gain(true);
+  modal.clear_approaches();
+  modal.add_approaches()->set_kind("single_rate");
+  modal.add_approaches()->set_kind("multirate");
+  v1::MultirateFfRequest tf = modal;
+  tf.clear_model();
+  // 2.44/s^2 + 1.1/(s^2 + 2 zeta w s + w^2) = (3.54 s^2 + 2.44 * 2 zeta w s + 2.44 w^2) /
+  // (s^4 + 2 zeta w s^3 + w^2 s^2).
+  const double w = 2 * M_PI * 30, zeta = 0.024;
+  for (double c : {3.54, 2.44 * 2 * zeta * w, 2.44 * w * w})
+    tf.mutable_model()->mutable_transfer_function()->add_num(c);
+  for (double c : {1.0, 2 * zeta * w, w * w, 0.0, 0.0})
+    tf.mutable_model()->mutable_transfer_function()->add_den(c);
+  v1::MultirateFfResult a, b;
+  ASSERT_TRUE(Design(modal, &a).ok());
+  const Status s = Design(tf, &b);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  for (int d = 0; d < 2; ++d) {
+    EXPECT_NEAR(CaseRms(b, d, false), CaseRms(a, d, false), 1e-7 * CaseRms(a, d, false)) << d;
+    EXPECT_NEAR(CaseRms(b, d, true), CaseRms(a, d, true), 1e-7 * CaseRms(a, d, true)) << d;
+  }
+}
+
+}  // namespace
+}  // namespace servotune::multirate_ff
