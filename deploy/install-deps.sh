@@ -11,6 +11,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev libsqlite3-dev
   liblapack-dev liblapacke-dev octave octave-control
   python3 python3-numpy python3-scipy python3-cvxopt python3-matplotlib
+  octave octave-control
 )
 
 missing=()

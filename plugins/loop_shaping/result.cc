@@ -17,10 +17,10 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 double Db(double x) { return 20.0 * std::log10(x); }
 
 void ToProto(const lti::StateSpace& s, v1::LoopShapingStateSpace* p) {
-  servotune::ToProto(s.A, p->mutable_a());
-  servotune::ToProto(s.B, p->mutable_b());
-  servotune::ToProto(s.C, p->mutable_c());
-  servotune::ToProto(s.D, p->mutable_d());
+  WriteRealMatrix(s.A, p->mutable_a());
+  WriteRealMatrix(s.B, p->mutable_b());
+  WriteRealMatrix(s.C, p->mutable_c());
+  WriteRealMatrix(s.D, p->mutable_d());
   p->set_sample_time_s(s.sample_time_s);
 }
 
@@ -88,9 +88,9 @@ void FillDesign(const DesignInputs& in, const DesignEvaluation& d, v1::LoopShapi
   p->set_closed_loop_abscissa_rad_s(d.closed_loop.abscissa);
   for (const Complex& pole : d.band_poles) ToProto(pole, p->add_band_poles());
   ToProto(d.targeted_pole, p->mutable_targeted_pole());
-  servotune::ToProto(d.sp.singular_values.matrix(), p->mutable_sp_singular_values());
+  WriteRealMatrix(d.sp.singular_values.matrix(), p->mutable_sp_singular_values());
   for (double v : d.sp.targeted) p->add_sp_targeted(v);
-  servotune::ToProto(d.sp.others.matrix(), p->mutable_sp_other_singular_values());
+  WriteRealMatrix(d.sp.others.matrix(), p->mutable_sp_other_singular_values());
   const Eigen::ArrayXd& grid = d.controller_frf.freq_hz;
   p->set_sp_max_in_band(
       MaxInBand(grid, d.sp.singular_values, in.performance_low_hz, in.performance_high_hz));
@@ -200,11 +200,11 @@ void FillOutcome(const DesignInputs& in, const DesignEvaluation& a, const Design
 
 void FillResult(const DesignInputs& in, const Directionality& d, const DesignEvaluation& classical,
                 const DesignEvaluation& multivariable, v1::LoopShapingResult* r) {
-  servotune::ToProto(d.t_u1, r->mutable_t_u1());
-  servotune::ToProto(d.t_y1, r->mutable_t_y1());
+  WriteRealMatrix(d.t_u1, r->mutable_t_u1());
+  WriteRealMatrix(d.t_y1, r->mutable_t_y1());
   for (double s : d.rigid_body_singular_values) r->add_rigid_body_singular_values(s);
-  servotune::ToProto(d.t_u2, r->mutable_t_u2());
-  servotune::ToProto(d.t_y2, r->mutable_t_y2());
+  WriteRealMatrix(d.t_u2, r->mutable_t_u2());
+  WriteRealMatrix(d.t_y2, r->mutable_t_y2());
   for (double s : d.flexible_singular_values) r->add_flexible_singular_values(s);
   r->set_assumption10_ratio(d.assumption10_ratio);
   r->set_targeted_direction(static_cast<uint32_t>(d.target));

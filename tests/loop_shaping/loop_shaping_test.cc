@@ -36,10 +36,10 @@ v1::LoopShapingRequest ExampleRequest() {
 
 lti::StateSpace FromProto(const v1::LoopShapingStateSpace& p) {
   lti::StateSpace s;
-  s.A = *servotune::FromProto(p.a(), "a");
-  s.B = *servotune::FromProto(p.b(), "b");
-  s.C = *servotune::FromProto(p.c(), "c");
-  s.D = *servotune::FromProto(p.d(), "d");
+  s.A = *ReadRealMatrix(p.a(), "a");
+  s.B = *ReadRealMatrix(p.b(), "b");
+  s.C = *ReadRealMatrix(p.c(), "c");
+  s.D = *ReadRealMatrix(p.d(), "d");
   s.sample_time_s = p.sample_time_s();
   return s;
 }
@@ -209,10 +209,10 @@ TEST_F(LoopShapingExample, MultivariableWeightingDampsOnlyTheTargetedDirection) 
 
   const Eigen::ArrayXd grid =
       Eigen::Map<const Eigen::ArrayXd>(result_->freq_hz().data(), result_->freq_hz_size());
-  const Eigen::MatrixXd sv_a = *servotune::FromProto(a.sp_singular_values(), "a");
-  const Eigen::MatrixXd sv_b = *servotune::FromProto(b.sp_singular_values(), "b");
-  const Eigen::MatrixXd other_a = *servotune::FromProto(a.sp_other_singular_values(), "a");
-  const Eigen::MatrixXd other_b = *servotune::FromProto(b.sp_other_singular_values(), "b");
+  const Eigen::MatrixXd sv_a = *ReadRealMatrix(a.sp_singular_values(), "a");
+  const Eigen::MatrixXd sv_b = *ReadRealMatrix(b.sp_singular_values(), "b");
+  const Eigen::MatrixXd other_a = *ReadRealMatrix(a.sp_other_singular_values(), "a");
+  const Eigen::MatrixXd other_b = *ReadRealMatrix(b.sp_other_singular_values(), "b");
   double max_a = 0.0, max_b = 0.0, other_change_db = 0.0;
   int points = 0;
   for (int k = 0; k < grid.size(); ++k) {
@@ -235,10 +235,10 @@ TEST_F(LoopShapingExample, MultivariableWeightingDampsOnlyTheTargetedDirection) 
 
 TEST_F(LoopShapingExample, DecouplingsDiagonaliseTheirParts) {
   const ModalPlant plant = *ReadModalPlant(request_->modes());
-  const Eigen::MatrixXd t_u1 = *servotune::FromProto(result_->t_u1(), "t_u1", 3, 3);
-  const Eigen::MatrixXd t_y1 = *servotune::FromProto(result_->t_y1(), "t_y1", 3, 3);
-  const Eigen::MatrixXd t_u2 = *servotune::FromProto(result_->t_u2(), "t_u2", 3, 3);
-  const Eigen::MatrixXd t_y2 = *servotune::FromProto(result_->t_y2(), "t_y2", 3, 3);
+  const Eigen::MatrixXd t_u1 = *ReadRealMatrix(result_->t_u1(), "t_u1");
+  const Eigen::MatrixXd t_y1 = *ReadRealMatrix(result_->t_y1(), "t_y1");
+  const Eigen::MatrixXd t_u2 = *ReadRealMatrix(result_->t_u2(), "t_u2");
+  const Eigen::MatrixXd t_y2 = *ReadRealMatrix(result_->t_y2(), "t_y2");
   // Prop. 9: T_y1 P_rb T_u1 diagonal; Prop. 11: T_y2 P_flex(0) T_u2 diagonal.
   Eigen::MatrixXd rb = t_y1 * plant.RigidBodyResidue() * t_u1;
   Eigen::MatrixXd flex = t_y2 * plant.FlexibleStaticGain(0, 99) * t_u2;

@@ -2,43 +2,29 @@
 
 #include <cmath>
 
-#include "frf/number_text.h"
-#include "servotune/v1/common.pb.h"
+#include "servotune/sdk/text.h"
 
 namespace servotune {
-namespace {
 
 using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
-std::string Size(Eigen::Index rows, Eigen::Index cols) {
-  return std::to_string(rows) + " x " + std::to_string(cols);
+void WriteRealMatrix(const Eigen::MatrixXd& m, v1::RealMatrix* out) {
+  out->set_rows(static_cast<uint32_t>(m.rows()));
+  out->set_cols(static_cast<uint32_t>(m.cols()));
+  out->mutable_data()->Resize(static_cast<int>(m.size()), 0.0);
+  Eigen::Map<RowMajor>(out->mutable_data()->mutable_data(), m.rows(), m.cols()) = m;
 }
 
-}  // namespace
-
-void ToProto(const Eigen::MatrixXd& m, v1::RealMatrix* proto) {
-  proto->set_rows(static_cast<uint32_t>(m.rows()));
-  proto->set_cols(static_cast<uint32_t>(m.cols()));
-  proto->mutable_data()->Resize(static_cast<int>(m.size()), 0.0);
-  Eigen::Map<RowMajor>(proto->mutable_data()->mutable_data(), m.rows(), m.cols()) = m;
-}
-
-StatusOr<Eigen::MatrixXd> FromProto(const v1::RealMatrix& proto, const std::string& field,
-                                    Eigen::Index expected_rows, Eigen::Index expected_cols) {
-  const Eigen::Index rows = proto.rows(), cols = proto.cols();
-  if ((expected_rows >= 0 && rows != expected_rows) ||
-      (expected_cols >= 0 && cols != expected_cols))
-    return InvalidArgument(field, Size(rows, cols) + " is not " +
-                                      Size(expected_rows >= 0 ? expected_rows : rows,
-                                           expected_cols >= 0 ? expected_cols : cols));
-  if (proto.data_size() != rows * cols)
-    return InvalidArgument(field + ".data",
-                           std::to_string(proto.data_size()) + " values for " + Size(rows, cols));
-  for (int i = 0; i < proto.data_size(); ++i)
-    if (!std::isfinite(proto.data(i)))
+StatusOr<Eigen::MatrixXd> ReadRealMatrix(const v1::RealMatrix& m, const std::string& field) {
+  if (m.data_size() != static_cast<int64_t>(m.rows()) * m.cols())
+    return InvalidArgument(field + ".data", std::to_string(m.data_size()) + " values for " +
+                                                std::to_string(m.rows()) + " x " +
+                                                std::to_string(m.cols()));
+  for (int i = 0; i < m.data_size(); ++i)
+    if (!std::isfinite(m.data(i)))
       return InvalidArgument(field + ".data[" + std::to_string(i) + "]",
-                             frf::internal::DoubleText(proto.data(i)) + " is not finite");
-  return Eigen::MatrixXd(Eigen::Map<const RowMajor>(proto.data().data(), rows, cols));
+                             Format("%.17g", m.data(i)) + " is not finite");
+  return Eigen::MatrixXd(Eigen::Map<const RowMajor>(m.data().data(), m.rows(), m.cols()));
 }
 
 }  // namespace servotune

@@ -1,24 +1,19 @@
-// servotune.v1.RealMatrix (common.proto: rows, cols, data row-major) to and from Eigen.
+// servotune.v1.RealMatrix (row-major, common.proto) to and from Eigen: the one conversion the
+// plugins and clients share (results write their matrices, requests carry models as matrices).
 #pragma once
 
 #include <Eigen/Dense>
 #include <string>
 
 #include "servotune/sdk/status.h"
-
-namespace servotune::v1 {
-class RealMatrix;
-}
+#include "servotune/v1/common.pb.h"
 
 namespace servotune {
 
-void ToProto(const Eigen::MatrixXd& m, v1::RealMatrix* proto);
+void WriteRealMatrix(const Eigen::MatrixXd& m, v1::RealMatrix* out);
 
-// The matrix, checked: rows x cols as declared and as expected (a negative expectation accepts any
-// count), data of rows * cols finite values. Errors name "<field>", "<field>.data" or
-// "<field>.data[i]".
-StatusOr<Eigen::MatrixXd> FromProto(const v1::RealMatrix& proto, const std::string& field,
-                                    Eigen::Index expected_rows = -1,
-                                    Eigen::Index expected_cols = -1);
+// The matrix as it is stored (rows x cols); data must have rows * cols finite values. Errors name
+// `field` ("field.data" for the count, "field.data[i]" for a value).
+StatusOr<Eigen::MatrixXd> ReadRealMatrix(const v1::RealMatrix& m, const std::string& field);
 
 }  // namespace servotune
