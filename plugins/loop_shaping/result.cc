@@ -99,8 +99,8 @@ void FillDesign(const DesignInputs& in, const DesignEvaluation& d, v1::LoopShapi
   ToProto(d.nyquist, "model", p->add_nyquist());
   if (d.measured_nyquist) ToProto(*d.measured_nyquist, "measured", p->add_nyquist());
   if (d.measured_sp) {
-    servotune::ToProto(d.measured_sp->singular_values.matrix(),
-                       p->mutable_measured_sp_singular_values());
+    WriteRealMatrix(d.measured_sp->singular_values.matrix(),
+                    p->mutable_measured_sp_singular_values());
     p->set_measured_sp_max_in_band(MaxInBand(in.measured->freq_hz, d.measured_sp->singular_values,
                                              in.performance_low_hz, in.performance_high_hz));
   }

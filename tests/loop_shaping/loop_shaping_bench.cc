@@ -45,8 +45,8 @@ double MedianSeconds(int repeats, F&& f) {
 }
 
 lti::StateSpace FromProto(const v1::LoopShapingStateSpace& p) {
-  return {*ReadRealMatrix(p.a(), "a"), *ReadRealMatrix(p.b(), "b"),
-          *ReadRealMatrix(p.c(), "c"), *ReadRealMatrix(p.d(), "d"), p.sample_time_s()};
+  return {*ReadRealMatrix(p.a(), "a"), *ReadRealMatrix(p.b(), "b"), *ReadRealMatrix(p.c(), "c"),
+          *ReadRealMatrix(p.d(), "d"), p.sample_time_s()};
 }
 
 int Run(int repeats) {
