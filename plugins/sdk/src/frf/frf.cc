@@ -134,6 +134,9 @@ Status Validate(const Frf& frf) {
   if (Status s = CheckNames(frf.output_names, frf.outputs, "output_names", "output"); !s.ok())
     return s;
   if (Status s = CheckNames(frf.input_names, frf.inputs, "input_names", "input"); !s.ok()) return s;
+  if (Status s = CheckNames(frf.output_units, frf.outputs, "output_units", "output"); !s.ok())
+    return s;
+  if (Status s = CheckNames(frf.input_units, frf.inputs, "input_units", "input"); !s.ok()) return s;
   if (Status s = ValidateGrid(frf.freq_hz); !s.ok()) return s;
   const std::int64_t columns = std::int64_t{frf.outputs} * frf.inputs;
   if (frf.values.rows() != frf.points() || frf.values.cols() != columns)
@@ -188,6 +191,10 @@ Frf SubMatrix(const Frf& frf, const std::vector<int>& rows, const std::vector<in
     for (int r : rows) out.output_names.push_back(frf.output_names[r]);
   if (!frf.input_names.empty())
     for (int c : cols) out.input_names.push_back(frf.input_names[c]);
+  if (!frf.output_units.empty())
+    for (int r : rows) out.output_units.push_back(frf.output_units[r]);
+  if (!frf.input_units.empty())
+    for (int c : cols) out.input_units.push_back(frf.input_units[c]);
   return out;
 }
 

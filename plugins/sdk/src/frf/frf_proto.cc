@@ -64,6 +64,8 @@ StatusOr<Frf> FromProto(const servotune::v1::FrequencyResponse& proto) {
   frf.sample_time_s = proto.sample_time_s();
   frf.output_names.assign(proto.output_names().begin(), proto.output_names().end());
   frf.input_names.assign(proto.input_names().begin(), proto.input_names().end());
+  frf.output_units.assign(proto.output_units().begin(), proto.output_units().end());
+  frf.input_units.assign(proto.input_units().begin(), proto.input_units().end());
   frf.name = proto.name();
   if (Status s = Validate(frf); !s.ok()) return s;
   return frf;
@@ -88,6 +90,8 @@ void ToProto(const Frf& frf, servotune::v1::FrequencyResponse* proto) {
   proto->set_sample_time_s(frf.sample_time_s);
   for (const std::string& s : frf.output_names) proto->add_output_names(s);
   for (const std::string& s : frf.input_names) proto->add_input_names(s);
+  for (const std::string& s : frf.output_units) proto->add_output_units(s);
+  for (const std::string& s : frf.input_units) proto->add_input_units(s);
   proto->set_name(frf.name);
 }
 

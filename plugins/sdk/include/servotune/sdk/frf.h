@@ -35,6 +35,9 @@ struct Frf {
   double sample_time_s = 0.0;  // 0 = continuous-time data
   std::vector<std::string> output_names;
   std::vector<std::string> input_names;
+  // Empty or one per output / input: the signals' physical units ("m", "N"), as files carry them.
+  std::vector<std::string> output_units;
+  std::vector<std::string> input_units;
   std::string name;
   // Optional measurement coherence in [0, 1]: empty, or K x (outputs*inputs) like values.
   Eigen::ArrayXXd coherence;
@@ -57,8 +60,8 @@ struct Frf {
 // ---------------------------------------------------------------------------------------------
 // Validation
 
-// Checks sizes (values is points x outputs*inputs, outputs and inputs >= 1, names empty or one
-// per output/input, coherence empty or the size of values and within [0, 1]), the grid (non-empty,
+// Checks sizes (values is points x outputs*inputs, outputs and inputs >= 1, names and units empty
+// or one per output/input, coherence empty or the size of values and within [0, 1]), the grid (non-empty,
 // every f_k finite, > 0 and strictly increasing), every value finite, sample_time_s finite >= 0.
 Status Validate(const Frf& frf);
 
