@@ -1,4 +1,4 @@
-foreach(dir cli sim)
+foreach(dir formats report cli sim)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -13,3 +13,17 @@ servotune_test(${CMAKE_CURRENT_SOURCE_DIR}/uff58_test.cc)
 target_include_directories(uff58_test PRIVATE ${PROJECT_SOURCE_DIR}/plugins/sdk/src)
 target_compile_definitions(uff58_test PRIVATE FORMATS_DATA="${FORMATS_DATA}")
 add_dependencies(uff58_test formats_fixture)
+
+add_custom_command(OUTPUT ${FORMATS_DATA}/mat.stamp
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/make_mat.py ${FORMATS_DATA}/mat
+  COMMAND ${CMAKE_COMMAND} -E touch ${FORMATS_DATA}/mat.stamp
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/make_mat.py
+  COMMENT "formats fixture: .mat files by scipy (v5) and h5py (v7.3)")
+add_custom_target(formats_mat_fixture DEPENDS ${FORMATS_DATA}/mat.stamp)
+
+foreach(t mat_frf_test frf_file_test)
+  servotune_test(${CMAKE_CURRENT_SOURCE_DIR}/${t}.cc servotune_formats)
+  target_compile_definitions(${t} PRIVATE FORMATS_DATA="${FORMATS_DATA}"
+    FORMATS_SOURCE="${CMAKE_CURRENT_SOURCE_DIR}")
+  add_dependencies(${t} formats_fixture formats_mat_fixture)
+endforeach()
