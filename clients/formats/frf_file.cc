@@ -70,8 +70,10 @@ StatusOr<FrfFormat> FrfFormatFromName(std::string_view name, const std::string& 
   for (const NamedFormat& n : kNames) {
     if (name == n.name) return n.format;
   }
-  return InvalidArgument(field, "'" + std::string(name) +
-                                    "' is not a format (json, pb, csv, uff, uff58b, mat, mat73)");
+  std::string message = "'";
+  message.append(name);
+  message += "' is not a format (json, pb, csv, uff, uff58b, mat, mat73)";
+  return InvalidArgument(field, message);
 }
 
 StatusOr<FrfFormat> DetectFrfFormat(const std::string& path) {
