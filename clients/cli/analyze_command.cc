@@ -1,5 +1,6 @@
 // `servotune analyze --plant P --controller C [--rga-hz f1,f2] [--decouple-hz f] [--out res.json]`:
-// builds an AnalysisRequest from two FRF files (protobuf JSON, or CSV by the .csv extension), runs
+// builds an AnalysisRequest from two FRF files (any format of clients/formats/frf_file.h: JSON, pb,
+// CSV, UFF58, .mat with --var / --freq-unit), runs
 // the `analysis` plugin in-process and prints its summary; --out writes the full result as JSON.
 #include <cstdlib>
 #include <fstream>
@@ -7,8 +8,8 @@
 #include <sstream>
 
 #include "commands.h"
+#include "servotune/formats/frf_file.h"
 #include "servotune/sdk/frf.h"
-#include "servotune/sdk/frf_io.h"
 #include "servotune/sdk/json.h"
 #include "servotune/sdk/plugin_loader.h"
 #include "servotune/v1/analysis.pb.h"
@@ -16,21 +17,13 @@
 namespace servotune::cli {
 namespace {
 
-bool EndsWith(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() &&
-         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
-// An FRF file: .csv through the CSV reader, anything else as protobuf JSON.
-Status ReadFrfFile(const std::string& path, const std::string& field, v1::FrequencyResponse* out) {
-  if (EndsWith(path, ".csv")) {
-    auto frf = frf::ReadFrfCsv(path);
-    if (!frf.ok()) return frf.status().WithFieldPrefix(field);
-    frf::ToProto(*frf, out);
-    return {};
-  }
-  Status s = ReadJsonFile(path, out);
-  return s.ok() ? s : s.WithFieldPrefix(field);
+// An FRF file in any format the CLI reads (clients/formats/frf_file.h).
+Status ReadFrfFile(const std::string& path, const std::string& field,
+                   const formats::FrfReadOptions& options, v1::FrequencyResponse* out) {
+  auto frf = formats::ReadFrfFile(path, options);
+  if (!frf.ok()) return frf.status().WithFieldPrefix(field);
+  frf::ToProto(*frf, out);
+  return {};
 }
 
 StatusOr<std::vector<double>> ParseList(const std::string& text, const std::string& field) {
@@ -51,10 +44,10 @@ StatusOr<std::vector<double>> ParseList(const std::string& text, const std::stri
 }  // namespace
 
 int RunAnalyze(int argc, char** argv) {
-  auto cl = ParseCommandLine(
-      argc, argv, 2,
-      {"plant", "controller", "rga-hz", "decouple-hz", "circle-radius", "out", "plugin-dir"},
-      {"no-spectra"});
+  auto cl = ParseCommandLine(argc, argv, 2,
+                             {"plant", "controller", "rga-hz", "decouple-hz", "circle-radius",
+                              "out", "plugin-dir", "var", "freq-unit"},
+                             {"no-spectra"});
   if (!cl.ok()) return Fail(cl.status());
   if (!cl->positional.empty()) {
     return Fail(InvalidArgument(cl->positional[0], "unexpected argument"));
@@ -64,10 +57,14 @@ int RunAnalyze(int argc, char** argv) {
     return Fail(InvalidArgument("--controller", "a controller FRF file is needed"));
   }
   v1::AnalysisRequest request;
-  if (Status s = ReadFrfFile(cl->Value("plant"), "plant", request.mutable_plant()); !s.ok()) {
+  formats::FrfReadOptions read;
+  read.mat.variable = cl->Value("var");
+  read.mat.frequency_unit = cl->Value("freq-unit");
+  if (Status s = ReadFrfFile(cl->Value("plant"), "plant", read, request.mutable_plant()); !s.ok()) {
     return Fail(s);
   }
-  if (Status s = ReadFrfFile(cl->Value("controller"), "controller", request.mutable_controller());
+  if (Status s =
+          ReadFrfFile(cl->Value("controller"), "controller", read, request.mutable_controller());
       !s.ok()) {
     return Fail(s);
   }

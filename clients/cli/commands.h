@@ -11,6 +11,8 @@ int RunStatus(int argc, char** argv);   // remote_commands.cc: the live servers
 int RunWatch(int argc, char** argv);    // remote_commands.cc: follow a request
 int RunResult(int argc, char** argv);   // remote_commands.cc: a request's result
 int RunCancel(int argc, char** argv);   // remote_commands.cc: cancel a request
+int RunReport(int argc, char** argv);   // report_command.cc: HTML pages of results
+int RunConvert(int argc, char** argv);  // convert_command.cc: FRF files between formats
 
 }  // namespace servotune::cli
 
@@ -24,6 +26,11 @@ namespace servotune::cli {
 // field names kept). Any message type of idl/proto is known to the CLI.
 StatusOr<std::string> JsonToPayload(const std::string& message_type, const std::string& json,
                                     const std::string& field = "request");
+
+// The payload of a request file's content: binary protobuf when `path` ends in .pb / .binpb
+// (checked to parse as message_type), else JsonToPayload (request_file.cc).
+StatusOr<std::string> RequestPayload(const std::string& message_type, const std::string& path,
+                                     const std::string& content);
 
 // The whole content of an input file; `field` names the option in the error ("--request").
 StatusOr<std::string> ReadInputFile(const std::string& path, const std::string& field);

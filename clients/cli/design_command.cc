@@ -123,7 +123,7 @@ int RunDesign(int argc, char** argv) {
   }
   auto json = ReadInputFile(cl->Value("request"), "--request");
   if (!json.ok()) return Fail(json.status());
-  auto payload = JsonToPayload(p->request_type(), *json);
+  auto payload = RequestPayload(p->request_type(), cl->Value("request"), *json);
   if (!payload.ok()) return Fail(payload.status());
 
   plugin::RunOutcome outcome = p->Run(*payload);

@@ -23,6 +23,12 @@ constexpr Command kCommands[] = {
     {"watch", servotune::cli::RunWatch, "watch <id> [--timeout-s s]"},
     {"result", servotune::cli::RunResult, "result <id> [--out res.json] [--wait] [--timeout-s s]"},
     {"cancel", servotune::cli::RunCancel, "cancel <id> [--reason text] [--timeout-s s]"},
+    {"report", servotune::cli::RunReport,
+     "report RESULT.json [--request REQ.json] --out report.html [--png DIR] [--plugin P]\n"
+     "  servotune report --fleet DIR --out index.html"},
+    {"convert", servotune::cli::RunConvert,
+     "convert IN --out OUT [--to json|pb|csv|uff|uff58b|mat|mat73] [--var NAME] "
+     "[--freq-unit Hz|rad/s]"},
 };
 
 int Usage(std::ostream& os, int code) {

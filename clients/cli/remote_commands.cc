@@ -128,7 +128,7 @@ int RunDesignRemote(const std::string& plugin, const CommandLine& cl) {
                      "' (it has: " + (names.empty() ? "none" : names) + ")",
                  "plugin"});
   }
-  auto payload = JsonToPayload(described->request_type, *json);
+  auto payload = RequestPayload(described->request_type, cl.Value("request"), *json);
   if (!payload.ok()) return Fail(payload.status());
 
   bus::DesignRequest request;

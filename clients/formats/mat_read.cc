@@ -50,7 +50,8 @@ std::vector<VariableInfo> ListVariables(mat_t* mat) {
 std::string VariableList(const std::vector<VariableInfo>& variables) {
   std::string text;
   for (const VariableInfo& v : variables) {
-    text += (text.empty() ? "" : ", ") + v.name + " (" + v.description + ")";
+    if (!text.empty()) text += ", ";
+    text += v.name + " (" + v.description + ")";
   }
   return text.empty() ? "none" : text;
 }

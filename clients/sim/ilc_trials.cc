@@ -67,6 +67,8 @@ StatusOr<v1::IlcSimRun> RunIlcTrials(const SimulatedMachine& machine, const Tria
   run.set_differentiator(options.differentiator);
   run.set_mode(options.mode);
   *run.mutable_outputs() = machine.plant().outputs();
+  *run.mutable_output_units() = machine.plant().output_units();
+  run.set_sample_time_s(machine.plant().sample_time_s());
 
   std::vector<double> theta(machine.plant().feedforward().initial_theta().begin(),
                             machine.plant().feedforward().initial_theta().end());
@@ -87,6 +89,8 @@ StatusOr<v1::IlcSimRun> RunIlcTrials(const SimulatedMachine& machine, const Tria
   for (int j = 0; j <= options.trials; ++j) {
     auto outcome = machine.Run(feedforward);
     if (!outcome.ok()) return outcome.status();
+    if (j == 0) WriteMatrix(outcome->error, run.mutable_first_trial_error());
+    if (j == options.trials) WriteMatrix(outcome->error, run.mutable_last_trial_error());
     v1::IlcSimTrial* trial = run.add_trials();
     trial->set_trial(static_cast<uint32_t>(j));
     for (int o = 0; o < ny; ++o) {
