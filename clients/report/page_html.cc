@@ -64,6 +64,7 @@ std::string SeriesJson(const Series& s, ArrayStore* arrays) {
   out += std::string(",\"visible\":") + (s.visible ? "true" : "false");
   out += std::string(",\"legend\":") + (s.legend ? "true" : "false");
   out += ",\"width\":" + JsonNumber(s.width);
+  out += ",\"opacity\":" + JsonNumber(s.opacity);
   out += ",\"row\":" + std::to_string(s.row);
   return out + "}";
 }

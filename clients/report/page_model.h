@@ -34,7 +34,8 @@ struct Series {
   bool visible = true;              // false: listed in the legend, drawn when clicked
   bool legend = true;               // listed in the legend (a Bode phase row's twin is not)
   double width = 1.5;
-  int row = 0;  // which y axis of the figure (Bode: 0 magnitude, 1 phase)
+  double opacity = 1.0;  // < 1: a lighter twin (dashes cost far more to draw on spiky data)
+  int row = 0;           // which y axis of the figure (Bode: 0 magnitude, 1 phase)
 };
 
 // A horizontal or vertical reference line (a limit, a filter frequency).

@@ -144,10 +144,13 @@ Status BuildResonantFilterPage(const v1::ResonantFilterResult& result,
   for (int c = 0; c < result.cases_size(); ++c) {
     const v1::ResonantCaseResult& rc = result.cases(c);
     const std::string group = rc.name().empty() ? Format("case %d", c + 1) : rc.name();
+    // Before: the case's colour, lighter (solid: dashes on spiky 25 000-point spectra make
+    // panning slow); after: full colour.
     auto add = [&](Figure* fig, const std::string& what, std::vector<double> y, bool before) {
-      Series s = Line(group + " " + what, f, std::move(y), "", before ? "dot" : "solid");
+      Series s = Line(group + " " + what, f, std::move(y), "");
       s.group = group;
       s.width = before ? 1.0 : 1.4;
+      s.opacity = before ? 0.35 : 1.0;
       fig->series.push_back(std::move(s));
     };
     std::optional<Eigen::ArrayXcd> w_given, w;

@@ -9,7 +9,8 @@
 (function () {
   "use strict";
 
-  const state = { ready: false, errors: [], figures: [] };
+  const state = { ready: false, errors: [], figures: [], timing: {}, redrawn: Promise.resolve() };
+  const started = performance.now();
   window.servotuneReport = state;
   window.addEventListener("error", (e) => state.errors.push(String(e.message || e)));
   window.addEventListener("unhandledrejection", (e) => state.errors.push(String(e.reason)));
@@ -39,12 +40,13 @@
   }
 
   // Indices of the points to draw of an increasing x in [x0, x1] (one neighbour beyond each
-  // side so lines reach the edges): all of them, or per bucket first / min / max / last.
+  // side so lines reach the edges): all of them, or per pixel-column bucket its lowest and highest
+  // point in index order (min-max decimation: every extreme is drawn, so peaks stay).
   function decimate(x, y, x0, x1, buckets, log) {
     const i0 = Math.max(0, lowerBound(x, x0) - 1);
     const i1 = Math.min(x.length, lowerBound(x, x1) + 1);
     const n = i1 - i0;
-    if (n <= 4 * buckets) {
+    if (n <= 2 * buckets) {
       const all = new Int32Array(n);
       for (let k = 0; k < n; ++k) all[k] = i0 + k;
       return all;
@@ -52,34 +54,30 @@
     const pos = log ? (v) => Math.log10(v) : (v) => v;
     const p0 = pos(x[i0]), p1 = pos(x[i1 - 1]);
     const scale = buckets / (p1 - p0 || 1);
-    const keep = new Int32Array(4 * buckets + 4);
-    let count = 0, bucket = -1, first = -1, lo = -1, hi = -1, last = -1;
+    const keep = new Int32Array(2 * buckets + 4);
+    let count = 0, bucket = -1, lo = -1, hi = -1;
     const flush = () => {
-      if (first < 0) return;
-      const picks = [first, lo, hi, last].filter((v) => v >= 0).sort((a, b) => a - b);
-      let previous = -1;
-      for (const p of picks) {
-        if (p !== previous) keep[count++] = p;
-        previous = p;
-      }
+      if (lo < 0) return;
+      if (lo === hi) keep[count++] = lo;
+      else if (lo < hi) { keep[count++] = lo; keep[count++] = hi; }
+      else { keep[count++] = hi; keep[count++] = lo; }
     };
-    for (let k = i0; k < i1; ++k) {
+    keep[count++] = i0;
+    for (let k = i0 + 1; k < i1 - 1; ++k) {
       const b = Math.min(buckets - 1, Math.floor((pos(x[k]) - p0) * scale));
       if (b !== bucket) {
         flush();
         bucket = b;
-        first = lo = hi = last = k;
-        if (!(y[k] === y[k])) lo = hi = -1;  // NaN
-        continue;
+        lo = hi = -1;
       }
-      last = k;
       const v = y[k];
-      if (v === v) {
+      if (v === v) {  // not NaN
         if (lo < 0 || v < y[lo]) lo = k;
         if (hi < 0 || v > y[hi]) hi = k;
       }
     }
     flush();
+    keep[count++] = i1 - 1;
     return keep.subarray(0, count);
   }
 
@@ -88,6 +86,10 @@
     for (let k = 0; k < indices.length; ++k) out[k] = values[indices[k]];
     return out;
   }
+
+  const kPointBudget = 8000;
+  // "#draw-all-points": no decimation (the reference tests/bench/report_bench.js measures).
+  const drawAll = window.location.hash === "#draw-all-points";
 
   const palette = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b",
                    "#e377c2", "#17becf", "#bcbd22", "#7f7f7f"];
@@ -167,7 +169,7 @@
   function traceOf(fig, s, color, range, buckets) {
     const x = array(s.x), y = array(s.y), hover = array(s.hover);
     let xs = x, ys = y, hs = hover;
-    if (fig.sorted_x && x.length > 4 * buckets) {
+    if (fig.sorted_x && !drawAll && x.length > 2 * buckets) {
       const lo = range ? range[0] : x[0], hi = range ? range[1] : x[x.length - 1];
       const keep = decimate(x, y, lo, hi, buckets, fig.x.log);
       xs = gather(x, keep);
@@ -179,6 +181,7 @@
       mode: s.markers ? "markers" : "lines",
       line: { color: color, width: s.width, dash: s.dash },
       marker: { color: color, size: 6 },
+      opacity: s.opacity,
       xaxis: "x", yaxis: axisName("y", s.row),
       visible: s.visible ? true : "legendonly",
       showlegend: s.legend,
@@ -210,7 +213,11 @@
 
   function draw(fig, element, entry) {
     const plot = element.querySelector(".plot");
-    const buckets = Math.max(200, Math.round(plot.clientWidth || 1000));
+    // One bucket per pixel column, fewer when many series share the plot: a figure draws at most
+    // about kPointBudget points at a time (two per bucket), which keeps panning at display rate.
+    const long = fig.series.filter((s) => array(s.x).length > 400).length || 1;
+    const buckets = Math.max(100, Math.min(Math.round(plot.clientWidth || 1000),
+                                           Math.floor(kPointBudget / (2 * long))));
     const colour = colours(fig);
     const traces = fig.series.map((s, i) => traceOf(fig, s, colour[i], null, buckets));
     const config = {
@@ -234,9 +241,10 @@
           const drawn = Math.max(...decimated.map((e) => e.drawn));
           note.hidden = false;
           note.textContent = "Decimated for drawing only: at most " + drawn + " of " + full +
-            " points per series are drawn at this zoom (each pixel column keeps its extremes, so " +
-            "peaks stay); every drawn point and hover read-out is a data point, and zooming in " +
-            "redraws from the full data.";
+            " points per series are drawn at this zoom (each column of " + buckets +
+            " across the plot keeps its lowest and highest point, so peaks stay); every drawn " +
+            "point and hover read-out is a data point, the tables use all points, and zooming " +
+            "in redraws from the full data.";
         } else {
           note.hidden = true;
         }
@@ -252,7 +260,7 @@
             ys.push(t.y);
             cs.push(t.customdata || null);
           });
-          Plotly.restyle(gd, { x: xs, y: ys, customdata: cs }).then(update);
+          state.redrawn = Plotly.restyle(gd, { x: xs, y: ys, customdata: cs }).then(update);
         });
       }
       return gd;
@@ -260,6 +268,7 @@
   }
 
   function start() {
+    state.timing.parsed_ms = performance.now() - started;
     const pending = [];
     for (const fig of data.figures) {
       const entry = { id: fig.id, title: fig.title, missing: fig.missing, drawn: false,
@@ -272,6 +281,7 @@
     // One figure per frame, so a large page stays responsive while it draws.
     const next = () => {
       if (!pending.length) {
+        state.timing.drawn_ms = performance.now() - started;
         state.ready = true;
         document.body.setAttribute("data-ready", "true");
         return;
