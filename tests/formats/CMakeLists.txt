@@ -27,3 +27,9 @@ foreach(t mat_frf_test frf_file_test)
     FORMATS_SOURCE="${CMAKE_CURRENT_SOURCE_DIR}")
   add_dependencies(${t} formats_fixture formats_mat_fixture)
 endforeach()
+
+# The CLI with these files (convert, analyze with UFF/MAT inputs, design with a binary request).
+servotune_test(${CMAKE_CURRENT_SOURCE_DIR}/convert_cli_test.cc)
+target_compile_definitions(convert_cli_test PRIVATE FORMATS_DATA="${FORMATS_DATA}")
+add_dependencies(convert_cli_test formats_fixture formats_mat_fixture servotune
+  servotune_plugin_analysis)
