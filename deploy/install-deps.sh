@@ -10,7 +10,18 @@ PACKAGES=(
   libprotobuf-dev protobuf-compiler
   libgtest-dev libgmock-dev libbenchmark-dev libsqlite3-dev
   python3 python3-numpy python3-scipy python3-cvxopt python3-matplotlib
+  # Measurement files (issue 17): MATLAB .mat through libmatio (v7.3 via its HDF5); the tests
+  # write .mat files with scipy (v5) and h5py (v7.3).
+  libmatio-dev python3-h5py
+  # Report pages: headless Chromium renders --png and runs the browser tests.
+  chromium
 )
+# Node and npm install the report's plotting library from the npm registry at build time
+# (clients/report/package-lock.json) and run the browser tests: Debian's, unless a node with npm is
+# already installed (NodeSource's nodejs carries its own npm and conflicts with Debian's).
+if ! command -v node > /dev/null 2>&1 || ! command -v npm > /dev/null 2>&1; then
+  PACKAGES+=(nodejs npm)
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do
