@@ -2,8 +2,7 @@
 // from one format to another (clients/formats/frf_file.h: json, pb, csv, uff, uff58b, mat,
 // mat73; the output format from --to or OUT's extension). With `--type MESSAGE` it converts any
 // servotune message between protobuf JSON and binary (.pb), e.g. a large request.
-#include <google/protobuf/descriptor.h>
-#include <google/protobuf/dynamic_message.h>
+#include <google/protobuf/message.h>
 
 #include <iostream>
 #include <memory>
@@ -16,19 +15,15 @@ namespace servotune::cli {
 namespace {
 
 int ConvertMessage(const std::string& type, const std::string& in, const std::string& out) {
-  const auto* pool = google::protobuf::DescriptorPool::generated_pool();
-  const auto* d = pool->FindMessageTypeByName(type);
-  if (d == nullptr) d = pool->FindMessageTypeByName("servotune.v1." + type);
-  if (d == nullptr) return Fail(InvalidArgument("--type", "no message type '" + type + "'"));
-  std::unique_ptr<google::protobuf::Message> message(
-      google::protobuf::MessageFactory::generated_factory()->GetPrototype(d)->New());
+  std::unique_ptr<google::protobuf::Message> message = formats::NewMessage(type);
+  if (!message) return Fail(InvalidArgument("--type", "no message type '" + type + "'"));
   if (Status s = formats::ReadMessageFile(in, message.get()); !s.ok()) {
     return Fail(s.WithFieldPrefix("input"));
   }
   if (Status s = formats::WriteMessageFile(out, *message); !s.ok()) {
     return Fail(s.WithFieldPrefix("--out"));
   }
-  std::cout << "wrote " << out << " (" << d->full_name() << ")\n";
+  std::cout << "wrote " << out << " (" << message->GetTypeName() << ")\n";
   return 0;
 }
 

@@ -1,5 +1,7 @@
 #include "servotune/formats/message_file.h"
 
+#include <google/protobuf/descriptor.h>
+#include <google/protobuf/dynamic_message.h>
 #include <google/protobuf/message.h>
 
 #include <fstream>
@@ -19,6 +21,15 @@ bool EndsWith(const std::string& s, const std::string& suffix) {
 
 bool IsBinaryProtoPath(const std::string& path) {
   return EndsWith(path, ".pb") || EndsWith(path, ".binpb");
+}
+
+std::unique_ptr<google::protobuf::Message> NewMessage(const std::string& type_name) {
+  const auto* pool = google::protobuf::DescriptorPool::generated_pool();
+  const auto* d = pool->FindMessageTypeByName(type_name);
+  if (d == nullptr) d = pool->FindMessageTypeByName("servotune.v1." + type_name);
+  if (d == nullptr) return nullptr;
+  const auto* prototype = google::protobuf::MessageFactory::generated_factory()->GetPrototype(d);
+  return prototype ? std::unique_ptr<google::protobuf::Message>(prototype->New()) : nullptr;
 }
 
 Status ReadMessageFile(const std::string& path, google::protobuf::Message* message) {

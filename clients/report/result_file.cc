@@ -1,7 +1,6 @@
 #include "result_file.h"
 
 #include <google/protobuf/descriptor.h>
-#include <google/protobuf/dynamic_message.h>
 
 #include <fstream>
 #include <sstream>
@@ -11,13 +10,6 @@
 
 namespace servotune::report {
 namespace {
-
-std::unique_ptr<google::protobuf::Message> NewMessage(const std::string& type) {
-  const auto* d = google::protobuf::DescriptorPool::generated_pool()->FindMessageTypeByName(type);
-  if (d == nullptr) return nullptr;
-  const auto* prototype = google::protobuf::MessageFactory::generated_factory()->GetPrototype(d);
-  return prototype ? std::unique_ptr<google::protobuf::Message>(prototype->New()) : nullptr;
-}
 
 // Skips a JSON value starting at json[i] (string, object, array, literal); returns the index after.
 std::size_t SkipValue(std::string_view json, std::size_t i) {
@@ -166,7 +158,7 @@ StatusOr<LoadedResult> LoadResult(const ReportOptions& options) {
       loaded.kind = *kind;
     }
   }
-  loaded.result = NewMessage(loaded.kind->result_type);
+  loaded.result = formats::NewMessage(loaded.kind->result_type);
   if (!loaded.result) return Status(StatusCode::kInternal, "unknown message type");
   Status s = binary ? formats::ReadMessageFile(options.result_path, loaded.result.get())
                     : ParseJson(json, loaded.result.get());
@@ -176,7 +168,7 @@ StatusOr<LoadedResult> LoadResult(const ReportOptions& options) {
       return InvalidArgument(
           "--request", std::string("a ") + loaded.kind->name + " result has no request to read");
     }
-    loaded.request = NewMessage(loaded.kind->request_type);
+    loaded.request = formats::NewMessage(loaded.kind->request_type);
     if (Status r = formats::ReadMessageFile(options.request_path, loaded.request.get()); !r.ok())
       return r.WithFieldPrefix("--request");
   }
