@@ -139,7 +139,7 @@ Status BuildAnalysisPage(const v1::AnalysisResult& result, const v1::AnalysisReq
 
   Section mimo_section{"Interaction", "", {}, {}};
   Figure rga = SpectrumFigure("rga", "RGA |Lambda_ij(jw)| of the plant over frequency (M 1.9)",
-                              "|Lambda_ij|");
+                              "|Lambda_ij| [-]");
   if (plant && plant->outputs == plant->inputs) {
     StatusOr<frf::Frf> lambda = mimo::RelativeGainArray(*plant);
     if (!lambda.ok()) return lambda.status().WithFieldPrefix("--request.plant");
@@ -187,7 +187,7 @@ Status BuildAnalysisPage(const v1::AnalysisResult& result, const v1::AnalysisReq
   Figure interaction = SpectrumFigure("interaction",
                                       "Interaction index: the Perron root of "
                                       "|P_lm / P_mm| over frequency (M 1.10)",
-                                      "interaction index");
+                                      "interaction index [-]");
   if (result.interaction_index_size() == K && K > 0) {
     interaction.series.push_back(
         Line("interaction index", Values(grid),

@@ -32,6 +32,17 @@ std::string Name(const google::protobuf::RepeatedPtrField<std::string>& names, i
   return i < names.size() && !names[i].empty() ? names[i] : Format("%s %d", fallback, i + 1);
 }
 
+// " [m, rad]": the outputs' units for an axis label, "" when there are none.
+std::string Units(const google::protobuf::RepeatedPtrField<std::string>& units) {
+  std::string joined;
+  for (const std::string& u : units) {
+    if (u.empty()) continue;
+    if (!joined.empty()) joined += ", ";
+    joined += u;
+  }
+  return joined.empty() ? "" : " [" + joined + "]";
+}
+
 Figure TimeFigure(const std::string& id, const std::string& title, const std::string& y,
                   double sample_time_s) {
   Figure f;
@@ -72,7 +83,7 @@ Status BuildIlcRunPage(const v1::IlcSimRun& run, Page* page) {
   rms.id = "rms";
   rms.title = "RMS error per trial";
   rms.x = {"Trial", false, {}};
-  rms.y = {{"RMS e", true, {}}};
+  rms.y = {{"RMS e" + Units(run.output_units()), true, {}}};
   std::vector<double> index;
   for (const v1::IlcSimTrial& t : run.trials()) index.push_back(t.trial());
   for (int o = 0; o < run.outputs_size(); ++o) {
@@ -113,8 +124,8 @@ Status BuildIlcRunPage(const v1::IlcSimRun& run, Page* page) {
   }
   if (n_theta == 0) parameters.missing = "the run learned no parameters (lifted mode)";
 
-  Figure traces = TimeFigure("error-traces", "Error traces of the first and the last trial", "e",
-                             run.sample_time_s());
+  Figure traces = TimeFigure("error-traces", "Error traces of the first and the last trial",
+                             "e" + Units(run.output_units()), run.sample_time_s());
   if (Usable(run.first_trial_error()) && Usable(run.last_trial_error())) {
     const int n = static_cast<int>(run.first_trial_error().cols());
     for (int o = 0; o < static_cast<int>(run.first_trial_error().rows()); ++o) {
@@ -166,7 +177,8 @@ Status BuildIlcPage(const v1::IlcResult& result, const v1::IlcRequest* request, 
   page->sections.push_back(Section{"Update", "", {std::move(params), std::move(rms)}, {}});
 
   const double ts = request ? request->sample_time_s() : 0.0;
-  Figure traces = TimeFigure("error-traces", "Error e_j and the predicted e_{j+1}", "e", ts);
+  Figure traces = TimeFigure("error-traces", "Error e_j and the predicted e_{j+1}",
+                             "e" + (request ? Units(request->output_units()) : ""), ts);
   if (Usable(result.predicted_error())) {
     const int n = static_cast<int>(result.predicted_error().cols());
     for (int o = 0; o < static_cast<int>(result.predicted_error().rows()); ++o) {
@@ -188,7 +200,8 @@ Status BuildIlcPage(const v1::IlcResult& result, const v1::IlcRequest* request, 
         "the result has no predicted error (a request without an error evaluates "
         "theta only)";
   }
-  Figure feedforward = TimeFigure("feedforward", "Feedforward u_ff for trial j+1", "u_ff", ts);
+  Figure feedforward = TimeFigure("feedforward", "Feedforward u_ff for trial j+1",
+                                  "u_ff" + (request ? Units(request->input_units()) : ""), ts);
   if (Usable(result.feedforward())) {
     const int n = static_cast<int>(result.feedforward().cols());
     for (int i = 0; i < static_cast<int>(result.feedforward().rows()); ++i) {

@@ -188,9 +188,14 @@ Status BuildPeakFilterPage(const v1::PeakFilterResult& result, const v1::PeakFil
                                         "after every filter",
                                         "|S| [dB]");
     sensitivity.y[0].log = false;
+    // One-sided amplitude spectral density of the axis' error [axis unit / sqrt(Hz)].
+    const std::string unit = stage && l < static_cast<int>(stage->plant.output_units.size()) &&
+                                     !stage->plant.output_units[l].empty()
+                                 ? stage->plant.output_units[l]
+                                 : "axis unit";
     Figure error = SpectrumFigure("error-" + a.name(),
                                   "Error spectrum e_l before and after (e_w = S_w S^-1 e, 7.29)",
-                                  "|e| [amplitude spectral density]");
+                                  "|e| [" + unit + "/sqrt(Hz)]");
     if (stage) {
       const Eigen::ArrayXcd l0 = stage->plant.entry(l, l) * stage->controller.entry(l, l);
       const Eigen::ArrayXcd l1 = l0 * filter_frfs[i].entry(0, 0);

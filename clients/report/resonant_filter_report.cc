@@ -138,7 +138,7 @@ Status BuildResonantFilterPage(const v1::ResonantFilterResult& result,
                                  "(6.12-6.13)",
                                  "|y_p| [m]");
   Figure modulus =
-      SpectrumFigure("modulus", "|1 + L| per case against its bound 1/|w_s| (6.4c)", "|1 + L|");
+      SpectrumFigure("modulus", "|1 + L| per case against its bound 1/|w_s| (6.4c)", "|1 + L| [-]");
   bool spectra_from_request = false;
   std::set<double> bounds;
   for (int c = 0; c < result.cases_size(); ++c) {

@@ -17,6 +17,7 @@
 #include <sstream>
 
 #include "builders.h"
+#include "outcome.h"
 #include "page_html.h"
 #include "result_file.h"
 #include "servotune/sdk/json.h"
@@ -308,6 +309,43 @@ TEST(IlcRunPage, TheLastTraceIsTheLastTrial) {
   const Figure& rms = FindFigure(page, "rms");
   EXPECT_TRUE(rms.y[0].log);
   EXPECT_EQ(rms.series[0].y.size(), 6u);
+}
+
+// ---- the outcome ---------------------------------------------------------------------------
+
+TEST(Outcome, IsReadFromAnyMessageWithADesignOutcome) {
+  // FleetEntry carries a DesignOutcome as `outcome`, as every result message will (field 100).
+  v1::FleetEntry entry;
+  EXPECT_FALSE(ViewOutcome(entry).present);
+  v1::DesignOutcome* o = entry.mutable_outcome();
+  o->set_feasible(false);
+  o->set_explanation("circle (7.20) fails at 25 Hz: lower g_m");
+  o->mutable_solver()->set_solver("native");
+  o->mutable_solver()->set_termination("infeasible");
+  o->mutable_solver()->set_iterations(12);
+  v1::Metric* rms = o->add_metrics();
+  rms->set_name("error_rms");
+  rms->set_scope("x");
+  rms->set_unit("m");
+  rms->set_before(2e-6);
+  rms->set_after(1.5e-6);
+  rms->set_better(v1::Metric::LOWER);
+  v1::Metric* margin = o->add_metrics();
+  margin->set_name("modulus_margin_db");
+  margin->set_unit("dB");
+  margin->set_before(-6.0);
+  margin->set_after(-7.5);
+  margin->set_better(v1::Metric::HIGHER);
+  const OutcomeView view = ViewOutcome(entry);
+  EXPECT_TRUE(view.present);
+  EXPECT_FALSE(view.feasible);
+  EXPECT_EQ(view.explanation, o->explanation());
+  EXPECT_EQ(view.solver, "Solver: native, infeasible, 12 iterations");
+  ASSERT_EQ(view.metrics.rows.size(), 2u);
+  EXPECT_EQ(view.metrics.rows[0], (std::vector<std::string>{"error_rms", "x", "2e-06", "1.5e-06",
+                                                            "m", "-25.0 %", "better"}));
+  EXPECT_EQ(view.metrics.rows[1], (std::vector<std::string>{"modulus_margin_db", "design", "-6",
+                                                            "-7.5", "dB", "-1.5 dB", "worse"}));
 }
 
 // ---- the page and the files -----------------------------------------------------------------
