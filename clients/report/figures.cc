@@ -35,6 +35,12 @@ std::vector<double> PhaseDeg(const Eigen::ArrayXcd& h) {
     previous = p;
     deg[k] = (p + offset) * 180.0 / std::numbers::pi;
   }
+  // The branch engineers read a loop on: the lowest frequency's phase in (-270, 90] deg (a double
+  // integrator's -180 deg, not +180).
+  if (!deg.empty()) {
+    const double shift = -360.0 * std::ceil((deg[0] - 90.0) / 360.0);
+    for (double& d : deg) d += shift;
+  }
   return deg;
 }
 
@@ -91,6 +97,7 @@ Figure NyquistFigure(const std::string& id, const std::string& title,
   f.sorted_x = false;
   Series minus_one = Line("-1", {-1.0}, {0.0}, "#000");
   minus_one.markers = true;
+  minus_one.lines = false;
   f.series.push_back(std::move(minus_one));
   return f;
 }

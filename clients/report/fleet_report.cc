@@ -162,6 +162,7 @@ Status WriteFleetReport(const std::string& dir, const std::string& out_path,
     }
     s.name = "machines";
     s.markers = true;
+    s.lines = false;
     f.series.push_back(std::move(s));
     if (!first) f.series.push_back(Line("after = before", {lo, hi}, {lo, hi}, "#999", "dash"));
     figures.figures.push_back(std::move(f));

@@ -61,6 +61,7 @@ std::string SeriesJson(const Series& s, ArrayStore* arrays) {
   out += ",\"dash\":" + JsonString(s.dash);
   out += ",\"group\":" + JsonString(s.group);
   out += std::string(",\"markers\":") + (s.markers ? "true" : "false");
+  out += std::string(",\"lines\":") + (s.lines ? "true" : "false");
   out += std::string(",\"visible\":") + (s.visible ? "true" : "false");
   out += std::string(",\"legend\":") + (s.legend ? "true" : "false");
   out += ",\"width\":" + JsonNumber(s.width);

@@ -30,7 +30,8 @@ struct Series {
   std::string color;                // CSS colour, "" = the page's cycle
   std::string dash = "solid";       // "solid", "dash", "dot"
   std::string group;                // legend group: series that toggle together
-  bool markers = false;             // markers instead of a line
+  bool markers = false;             // markers at the points
+  bool lines = true;                // a line through the points (off: markers only, a scatter)
   bool visible = true;              // false: listed in the legend, drawn when clicked
   bool legend = true;               // listed in the legend (a Bode phase row's twin is not)
   double width = 1.5;

@@ -103,8 +103,10 @@
       margin: { l: 70, r: 20, t: 10, b: 50 },
       hovermode: fig.sorted_x ? "x" : "closest",
       showlegend: true,
-      legend: { orientation: "h", y: -0.18 - 0.04 * rows },
-      height: 320 + 170 * (rows - 1) + 40,
+      legend: { orientation: "h", y: -0.2 - 0.04 * rows, yanchor: "top" },
+      // Room for the legend below the plot: about three entries a row.
+      height: 320 + 170 * (rows - 1) + 40 +
+        18 * Math.max(0, Math.ceil(fig.series.filter((s) => s.legend).length / 3) - 2),
       xaxis: { title: { text: fig.x.label }, type: fig.x.log ? "log" : "linear",
                anchor: axisName("y", rows - 1), exponentformat: "power", showline: true,
                zeroline: false },
@@ -178,7 +180,7 @@
     }
     const trace = {
       type: "scatter", name: s.name, x: xs, y: ys,
-      mode: s.markers ? "markers" : "lines",
+      mode: s.lines ? (s.markers ? "lines+markers" : "lines") : "markers",
       line: { color: color, width: s.width, dash: s.dash },
       marker: { color: color, size: 6 },
       opacity: s.opacity,
