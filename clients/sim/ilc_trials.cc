@@ -4,7 +4,7 @@
 #include <iomanip>
 #include <ostream>
 
-#include "servotune/sdk/matrix_proto.h"
+#include "servotune/sdk/real_matrix.h"
 
 namespace servotune::sim {
 namespace {
@@ -59,6 +59,8 @@ StatusOr<v1::IlcSimRun> RunIlcTrials(const SimulatedMachine& machine, const Tria
   run.set_differentiator(options.differentiator);
   run.set_mode(options.mode);
   *run.mutable_outputs() = machine.plant().outputs();
+  *run.mutable_output_units() = machine.plant().output_units();
+  run.set_sample_time_s(machine.plant().sample_time_s());
 
   std::vector<double> theta(machine.plant().feedforward().initial_theta().begin(),
                             machine.plant().feedforward().initial_theta().end());
@@ -79,6 +81,8 @@ StatusOr<v1::IlcSimRun> RunIlcTrials(const SimulatedMachine& machine, const Tria
   for (int j = 0; j <= options.trials; ++j) {
     auto outcome = machine.Run(feedforward);
     if (!outcome.ok()) return outcome.status();
+    if (j == 0) WriteRealMatrix(outcome->error, run.mutable_first_trial_error());
+    if (j == options.trials) WriteRealMatrix(outcome->error, run.mutable_last_trial_error());
     v1::IlcSimTrial* trial = run.add_trials();
     trial->set_trial(static_cast<uint32_t>(j));
     for (int o = 0; o < ny; ++o) {
@@ -112,8 +116,8 @@ StatusOr<v1::IlcSimRun> RunIlcTrials(const SimulatedMachine& machine, const Tria
 
     v1::IlcRequest request = base;
     for (double v : theta) request.add_theta(v);
-    MatrixToProto(outcome->error, request.mutable_error());
-    if (options.mode == "lifted") MatrixToProto(feedforward, request.mutable_feedforward());
+    WriteRealMatrix(outcome->error, request.mutable_error());
+    if (options.mode == "lifted") WriteRealMatrix(feedforward, request.mutable_feedforward());
     auto result = designer(request);
     if (!result.ok()) return result.status();
     theta.assign(result->theta().begin(), result->theta().end());

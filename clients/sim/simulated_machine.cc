@@ -7,7 +7,7 @@
 
 #include "servotune/sdk/lti/filters.h"
 #include "servotune/sdk/lti/state_space.h"
-#include "servotune/sdk/matrix_proto.h"
+#include "servotune/sdk/real_matrix.h"
 #include "servotune/sdk/text.h"
 
 namespace servotune::sim {
@@ -281,9 +281,9 @@ v1::IlcRequest SimulatedMachine::BaseRequest(int orders) const {
         a = a_fine_ * a;
       }
       v1::IlcStateSpace* d = axis->mutable_discrete();
-      MatrixToProto(a, d->mutable_a());
-      MatrixToProto(b, d->mutable_b());
-      MatrixToProto(c_.row(i), d->mutable_c());
+      WriteRealMatrix(a, d->mutable_a());
+      WriteRealMatrix(b, d->mutable_b());
+      WriteRealMatrix(c_.row(i), d->mutable_c());
     }
     if (feedback_[i]) lti::ToProto(*feedback_[i], axis->mutable_feedback());
   }

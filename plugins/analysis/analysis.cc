@@ -12,13 +12,13 @@
 #include "report.h"
 #include "servotune/sdk/design_outcome.h"
 #include "servotune/sdk/frf.h"
-#include "servotune/sdk/matrix_proto.h"
 #include "servotune/sdk/mimo/closed_loop.h"
 #include "servotune/sdk/mimo/decoupling.h"
 #include "servotune/sdk/mimo/interaction.h"
 #include "servotune/sdk/mimo/loci.h"
 #include "servotune/sdk/mimo/margins.h"
 #include "servotune/sdk/mimo/rga.h"
+#include "servotune/sdk/real_matrix.h"
 #include "servotune/sdk/text.h"
 
 namespace servotune::analysis {
@@ -178,7 +178,7 @@ Status RgaToProto(const v1::AnalysisRequest& request, const frf::Frf& p,
     if (!rga.ok()) return rga.status();
     v1::RgaAtFrequency* r = result->add_rga();
     r->set_frequency_hz(rga_hz[i]);
-    MatrixToProto(*rga, r->mutable_rga());
+    WriteComplexMatrix(*rga, r->mutable_rga());
     r->set_rga_number(mimo::RgaNumber(*rga));
   }
   return Status::Ok();
@@ -225,8 +225,8 @@ Status DecouplingToProto(double f0_hz, const frf::Frf& p, v1::AnalysisResult* re
   if (!dec.ok()) return dec.status().WithFieldPrefix("decoupling_frequency_hz");
   v1::Decoupling* d = result->mutable_decoupling();
   d->set_frequency_hz(dec->freq_hz);
-  MatrixToProto(dec->t_u, d->mutable_t_u());
-  MatrixToProto(dec->t_y, d->mutable_t_y());
+  WriteRealMatrix(dec->t_u, d->mutable_t_u());
+  WriteRealMatrix(dec->t_y, d->mutable_t_y());
   d->set_offdiagonal_ratio_before(OffDiagonalRatio(p.at(dec->index)));
   d->set_offdiagonal_ratio_after(OffDiagonalRatio(dec->decoupled));
   return Status::Ok();

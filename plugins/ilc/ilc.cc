@@ -12,7 +12,7 @@
 #include "lifted_update.h"
 #include "request.h"
 #include "servotune/sdk/design_outcome.h"
-#include "servotune/sdk/matrix_proto.h"
+#include "servotune/sdk/real_matrix.h"
 #include "servotune/sdk/solver_summary_proto.h"
 #include "servotune/sdk/text.h"
 
@@ -65,8 +65,8 @@ Status UpdateLiftedMode(const v1::IlcRequest& request, const IlcInput& in, std::
   lifted_options.max_abs_input = in.options.max_abs_input;
   auto lifted = UpdateLifted(in.model, in.weights, *f_j, in.error, *tol, lifted_options);
   if (!lifted.ok()) return lifted.status();
-  MatrixToProto(lifted->feedforward, result->mutable_feedforward());
-  MatrixToProto(lifted->predicted_error, result->mutable_predicted_error());
+  WriteRealMatrix(lifted->feedforward, result->mutable_feedforward());
+  WriteRealMatrix(lifted->predicted_error, result->mutable_predicted_error());
   result->set_convergence_value(lifted->convergence_value);
   result->set_monotonic(lifted->convergence_value < 1.0);
   result->mutable_outcome()->set_feasible(true);
@@ -144,7 +144,7 @@ void ParametersToProto(const v1::IlcRequest& request, const IlcInput& in,
                                        ChannelName(request.output_names(), o, "y") + ")");
     }
   }
-  MatrixToProto(psi, result->mutable_basis_functions());
+  WriteRealMatrix(psi, result->mutable_basis_functions());
 }
 
 // theta_{j+1} = Q theta_j + L e_j (5.34-5.36) for u_ff = Psi theta (5.33), or the evaluation of
@@ -170,7 +170,7 @@ Status UpdateBasisMode(const v1::IlcRequest& request, const IlcInput& in, std::o
     if (!update.ok()) return update.status();
     theta = update->theta;
     feedforward = update->feedforward;
-    MatrixToProto(update->predicted_error, result->mutable_predicted_error());
+    WriteRealMatrix(update->predicted_error, result->mutable_predicted_error());
     for (int o = 0; o < in.n; ++o) {
       result->add_predicted_error_rms(Rms(update->predicted_error.row(o).transpose()));
     }
@@ -187,7 +187,7 @@ Status UpdateBasisMode(const v1::IlcRequest& request, const IlcInput& in, std::o
            << (update->convergence_value < 1.0 ? " < 1: monotonic" : " >= 1: NOT monotonic")
            << ", normal matrix rank " << update->rank << "/" << count << "\n";
   }
-  MatrixToProto(feedforward, result->mutable_feedforward());
+  WriteRealMatrix(feedforward, result->mutable_feedforward());
   ParametersToProto(request, in, parameters, *basis, theta, report, result);
   report << "basis functions by the " << in.differentiator_name << " differentiator ("
          << (in.differentiator == Differentiator::kBackward ? "M 4.12" : "M 4.31") << "), "

@@ -5,7 +5,7 @@
 #include <tuple>
 
 #include "defaults.h"
-#include "servotune/sdk/matrix_proto.h"
+#include "servotune/sdk/real_matrix.h"
 #include "servotune/sdk/request_defaults.h"
 #include "servotune/sdk/text.h"
 
@@ -29,7 +29,7 @@ StatusOr<Eigen::MatrixXd> ReadMatrix(const v1::RealMatrix& m, Eigen::Index rows,
                                       " is not " + std::to_string(rows) + " x " +
                                       std::to_string(cols));
   }
-  return MatrixFromProto(m, field);
+  return ReadRealMatrix(m, field);
 }
 
 // A weight: empty (the default), one value (times I) or one per channel.

@@ -6,7 +6,7 @@
 #include <utility>
 
 #include "defaults.h"
-#include "servotune/sdk/matrix_proto.h"
+#include "servotune/sdk/real_matrix.h"
 #include "servotune/sdk/text.h"
 
 namespace servotune::mode_shape {
@@ -17,7 +17,7 @@ StatusOr<Eigen::MatrixXd> ReadDecoupling(const v1::RealMatrix& proto, const std:
   if (proto.rows() == 0 || proto.cols() == 0) {
     return InvalidArgument(field + ".rows", Format("%u x %u is empty", proto.rows(), proto.cols()));
   }
-  return MatrixFromProto(proto, field);
+  return ReadRealMatrix(proto, field);
 }
 
 // t_u, t_y: their sizes against the plant's and each other's, and both regular.

@@ -7,7 +7,7 @@
 #include "servotune/sdk/design_outcome.h"
 #include "servotune/sdk/lti/filter_proto.h"
 #include "servotune/sdk/lti/filters.h"
-#include "servotune/sdk/matrix_proto.h"
+#include "servotune/sdk/real_matrix.h"
 #include "servotune/sdk/solver_summary_proto.h"
 
 namespace servotune::mode_shape {
@@ -40,8 +40,8 @@ void ModeToProto(const DesignInput& in, const ModeWork& work, v1::ModeShapeMode*
   mode->set_cost_axis_aligned(estimate.cost_axis_aligned);
   mode->set_best_axis(static_cast<uint32_t>(estimate.best_axis));
   const Eigen::MatrixXd t = Transformation(estimate.shape);
-  MatrixToProto(in.side == Side::kInput ? t : Eigen::MatrixXd(t.transpose()),
-                mode->mutable_transformation());
+  WriteRealMatrix(in.side == Side::kInput ? t : Eigen::MatrixXd(t.transpose()),
+                  mode->mutable_transformation());
   mode->set_other_columns_db(work.other_columns_db);
   mode->set_removed_from_other_columns_db(work.removed_from_other_columns_db);
   ga::ToProto(estimate.search, mode->mutable_search());

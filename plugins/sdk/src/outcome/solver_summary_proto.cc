@@ -1,5 +1,6 @@
 #include "servotune/sdk/solver_summary_proto.h"
 
+#include <algorithm>
 #include <string>
 
 namespace servotune {
@@ -96,6 +97,18 @@ void ToProto(const Summary& s, v1::SolverSummary* proto) {
 }
 }  // namespace nlp
 
+namespace riccati {
+void ToProto(const CareSummary& s, v1::SolverSummary* proto) {
+  proto->set_solver("riccati_schur (LAPACK dgees)");
+  proto->set_termination(s.termination);
+  proto->set_message(s.message);
+  proto->set_iterations(s.refinement_steps);
+  proto->set_primal_residual(s.relative_residual);
+  proto->set_solve_time_s(s.solve_time_s);
+  proto->set_full_report(s.FullReport());
+}
+}  // namespace riccati
+
 void SkippedToProto(std::string_view solver, v1::SolverSummary* proto) {
   proto->set_solver(std::string(solver));
   proto->set_termination("skipped");
@@ -113,6 +126,9 @@ void AddSolves(const v1::SolverSummary& part, v1::SolverSummary* total) {
   append(part.message(), "\n", total->mutable_message());
   append(part.full_report(), "", total->mutable_full_report());
   total->set_iterations(total->iterations() + part.iterations());
+  total->set_primal_residual(std::max(total->primal_residual(), part.primal_residual()));
+  total->set_dual_residual(std::max(total->dual_residual(), part.dual_residual()));
+  total->set_gap(std::max(total->gap(), part.gap()));
   total->set_setup_time_s(total->setup_time_s() + part.setup_time_s());
   total->set_solve_time_s(total->solve_time_s() + part.solve_time_s());
 }

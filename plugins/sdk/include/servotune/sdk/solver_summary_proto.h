@@ -12,6 +12,7 @@
 #include "servotune/sdk/ga/ga.h"
 #include "servotune/sdk/ga/nelder_mead.h"
 #include "servotune/sdk/nlp/solver.h"
+#include "servotune/sdk/riccati/care.h"
 #include "servotune/sdk/status.h"
 #include "servotune/v1/common.pb.h"
 
@@ -55,12 +56,18 @@ namespace nlp {
 void ToProto(const Summary& summary, v1::SolverSummary* proto);
 }  // namespace nlp
 
+namespace riccati {
+// solver "riccati_schur (LAPACK dgees)": iterations = the Newton refinement steps, primal_residual
+// = the relative residual.
+void ToProto(const CareSummary& summary, v1::SolverSummary* proto);
+}  // namespace riccati
+
 // A solve the request turned off: `solver` with termination "skipped".
 void SkippedToProto(std::string_view solver, v1::SolverSummary* proto);
 
 // Adds one part's solves to a total over several (e.g. every axis of a design): iterations and
-// times summed, messages and reports one line / block per part, and the termination the first
-// part's that did not converge (else "converged").
+// times summed, residuals and gap the largest, messages and reports one line / block per part, and
+// the termination the first part's that did not converge (else "converged").
 void AddSolves(const v1::SolverSummary& part, v1::SolverSummary* total);
 
 }  // namespace servotune
