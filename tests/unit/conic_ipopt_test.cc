@@ -334,5 +334,19 @@ TEST(ConicIpopt, KeepsTheIterationLogAndStopsAtTheIterationLimit) {
   EXPECT_EQ(summary.iterations, 2);
 }
 
+TEST(ConicIpopt, StopsAtTheTimeLimitAndSaysSo) {
+  // Converges in tens of iterations without a limit (ConicIpoptRandom n8_m10000_g); a microsecond
+  // is less than one.
+  const Problem problem = RandomFeasibleProblem(8, 10000, 12, true);
+  Options options = IpoptOptions();
+  options.time_limit_s = 1e-6;
+  Solution solution;
+  Summary summary;
+  Solve(options, problem, &solution, &summary);
+  EXPECT_EQ(summary.termination, Termination::kTimeLimit) << summary.FullReport();
+  EXPECT_FALSE(summary.IsSolutionUsable());
+  EXPECT_STREQ(TerminationName(summary.termination), "time_limit");
+}
+
 }  // namespace
 }  // namespace servotune::conic

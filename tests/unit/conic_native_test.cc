@@ -565,6 +565,29 @@ TEST(ConicNative, InvalidOptionsAreReported) {
   EXPECT_NE(r.summary.message.find("feasibility_tolerance"), std::string::npos);
 }
 
+// Options::time_limit_s ends a solve as kTimeLimit (kept apart from the iteration limit, as
+// Clarabel does): a 20000-cone problem cannot take an iteration in a microsecond, while without
+// the limit it converges, and with an iteration limit instead it says that.
+TEST(ConicNative, StopsAtTheTimeLimitAndSaysSo) {
+  RandomData random(34);
+  const Problem problem = RandomFeasibleProblem(RandomShape{8, 20000, 4, true, 34}, &random);
+  ASSERT_EQ(SolveNative(problem).summary.termination, Termination::kConverged);
+
+  Options limited;
+  limited.time_limit_s = 1e-6;
+  const Solved timed = SolveNative(problem, limited);
+  EXPECT_EQ(timed.summary.termination, Termination::kTimeLimit) << timed.summary.FullReport();
+  EXPECT_FALSE(timed.summary.IsSolutionUsable());
+  EXPECT_NE(timed.summary.message.find("time limit of 1e-06 s"), std::string::npos)
+      << timed.summary.message;
+  EXPECT_NE(timed.summary.BriefReport().find("native: time_limit"), std::string::npos)
+      << timed.summary.BriefReport();
+
+  Options few_iterations;
+  few_iterations.max_iterations = 1;
+  EXPECT_EQ(SolveNative(problem, few_iterations).summary.termination, Termination::kIterationLimit);
+}
+
 TEST(ConicNative, SummaryReports) {
   Problem problem(2);
   problem.SetObjective(Eigen::Vector2d(1.0, 2.0));

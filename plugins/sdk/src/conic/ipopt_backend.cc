@@ -364,10 +364,14 @@ void SolveWithIpopt(const Options& options, const Problem& problem, Solution* so
       summary->message = "Ipopt's iterates diverged (no certificate)";
       break;
     case nlp::Termination::kIterationLimit:
-    case nlp::Termination::kTimeLimit:
       summary->termination = Termination::kIterationLimit;
       summary->message =
           nlp_summary.message.empty() ? "Ipopt reached the iteration limit" : nlp_summary.message;
+      break;
+    case nlp::Termination::kTimeLimit:
+      summary->termination = Termination::kTimeLimit;
+      summary->message =
+          nlp_summary.message.empty() ? "Ipopt reached the time limit" : nlp_summary.message;
       break;
     case nlp::Termination::kInvalidProblem:
       summary->termination = Termination::kInvalidProblem;

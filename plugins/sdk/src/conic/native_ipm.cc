@@ -1018,7 +1018,9 @@ void NativeSolver::Run(Solution* solution, Summary* summary) {
       return;
     }
     if (options_.time_limit_s > 0.0 && SecondsSince(solve_start_) > options_.time_limit_s) {
-      Finish(Termination::kIterationLimit, "time limit reached", solution, summary);
+      char message[96];
+      std::snprintf(message, sizeof(message), "time limit of %g s reached", options_.time_limit_s);
+      Finish(Termination::kTimeLimit, message, solution, summary);
       return;
     }
     if (!normal_->Factor()) {

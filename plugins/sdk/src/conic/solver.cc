@@ -104,6 +104,8 @@ const char* TerminationName(Termination t) {
       return "unbounded";
     case Termination::kIterationLimit:
       return "iteration_limit";
+    case Termination::kTimeLimit:
+      return "time_limit";
     case Termination::kNumericalFailure:
       return "numerical_failure";
     case Termination::kInvalidProblem:

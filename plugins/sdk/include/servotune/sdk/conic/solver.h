@@ -14,14 +14,15 @@ enum class Backend { kNative, kIpopt };
 const char* BackendName(Backend b);  // "native", "ipopt"
 
 enum class Termination {
-  kConverged,   // optimal to the tolerances
-  kInfeasible,  // primal infeasible, with a certificate in Solution
-  kUnbounded,   // dual infeasible (objective unbounded below), with a certificate
-  kIterationLimit,
+  kConverged,       // optimal to the tolerances
+  kInfeasible,      // primal infeasible, with a certificate in Solution
+  kUnbounded,       // dual infeasible (objective unbounded below), with a certificate
+  kIterationLimit,  // Options::max_iterations reached
+  kTimeLimit,       // Options::time_limit_s reached
   kNumericalFailure,
   kInvalidProblem,  // sizes, NaN/Inf in the data; Summary::message says which
 };
-const char* TerminationName(Termination t);  // "converged", "infeasible", ...
+const char* TerminationName(Termination t);  // "converged", "infeasible", "time_limit", ...
 
 struct Options {
   Backend backend = Backend::kNative;
@@ -31,7 +32,8 @@ struct Options {
   // Native: above this many variables the normal equations go to CHOLMOD instead of dense Eigen
   // LDLT.
   int dense_schur_max_variables = 200;
-  double time_limit_s = 0.0;  // 0 = none
+  // Wall-clock limit of the solve [s], 0 = none; reaching it ends with Termination::kTimeLimit.
+  double time_limit_s = 0.0;
   // Native, few variables and many cones: solve on a working set of the cones, add the cones
   // violated at its answer (the worst first, up to cones_per_round), repeat until none is; the
   // answer is the whole problem's optimum (a relaxation whose optimum is feasible). Infeasibility
