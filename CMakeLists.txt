@@ -80,3 +80,10 @@ add_subdirectory(clients)
 if(SERVOTUNE_TESTS)
   add_subdirectory(tests)
 endif()
+
+# The server, its worker and the bus know no control maths (DESIGN.md §1): a link to the numerical
+# sdk, Eigen, CHOLMOD or Ipopt from any of them fails here.
+include(cmake/layering.cmake)
+servotune_check_layering(servotuned servotune-worker servotune_daemon servotune_bus
+  servotune_bus_messages servotune_job_store servotune_worker_pool servotune_worker_protocol
+  servotune_plugin_host servotune_core)

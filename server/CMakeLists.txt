@@ -1,4 +1,4 @@
-# servotuned (DESIGN.md §5-6). Built once its sources exist.
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/CMakeLists.txt)
-  add_subdirectory(src)
-endif()
+# The bus library (server/bus: used by the server and the clients alike) and servotuned with its
+# worker (server/src, server/worker; DESIGN.md §5-6).
+add_subdirectory(bus)
+add_subdirectory(src)

@@ -2,7 +2,7 @@
 add_library(servotune_command_line STATIC command_line.cc)
 target_include_directories(servotune_command_line PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(servotune_command_line PRIVATE ${SERVOTUNE_WARNINGS})
-target_link_libraries(servotune_command_line PUBLIC servotune_sdk)
+target_link_libraries(servotune_command_line PUBLIC servotune_core)
 
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 list(REMOVE_ITEM CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/command_line.cc)

@@ -92,7 +92,7 @@ int RunAnalyze(int argc, char** argv) {
   plugin::PluginSet plugins = plugin::LoadPluginDirectory(dir);
   const plugin::LoadedPlugin* analysis = plugins.Find("analysis");
   if (analysis == nullptr) {
-    return Fail({StatusCode::kNotFound, "no plugin 'analysis' in " + dir, "plugin"});
+    return Fail(NotFound("plugin", "no plugin 'analysis' in " + dir));
   }
   plugin::RunOutcome outcome = analysis->Run(request.SerializeAsString());
   if (!outcome.status.ok()) return Fail(outcome.status);

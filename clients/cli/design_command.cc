@@ -45,7 +45,7 @@ Status DesignVerdict(const google::protobuf::Message& m) {
     const std::string text = m.GetReflection()->GetString(m, e);
     if (!text.empty()) why += ": " + text;
   }
-  return {StatusCode::kInfeasible, why, "feasible"};
+  return StatusAt(StatusCode::kInfeasible, "feasible", why);
 }
 
 // The result bytes as a message of its type.
@@ -119,7 +119,7 @@ int RunDesign(int argc, char** argv) {
   }
   const plugin::LoadedPlugin* p = plugins.Find(plugin_name);
   if (p == nullptr) {
-    return Fail({StatusCode::kNotFound, "no plugin '" + plugin_name + "' in " + dir, "plugin"});
+    return Fail(NotFound("plugin", "no plugin '" + plugin_name + "' in " + dir));
   }
   auto json = ReadInputFile(cl->Value("request"), "--request");
   if (!json.ok()) return Fail(json.status());

@@ -16,8 +16,8 @@
 #include <iostream>
 #include <sstream>
 
-#include "bus/design_client.h"
 #include "commands.h"
+#include "servotune/bus/design_client.h"
 
 namespace servotune::cli {
 namespace {
@@ -70,7 +70,7 @@ StatusOr<Connection> ConnectToKnownRequest(const std::string& id, double timeout
   auto known = connection->client->WaitForAnyStatus(id, kStatusSettle);
   if (!known.ok()) return known.status();
   if (!*known) {
-    return Status(StatusCode::kNotFound, "no request '" + id + "' is known to the servers", "id");
+    return NotFound("id", "no request '" + id + "' is known to the servers");
   }
   return connection;
 }
@@ -123,10 +123,9 @@ int RunDesignRemote(const std::string& plugin, const CommandLine& cl) {
   if (described == nullptr) {
     std::string names;
     for (const auto& p : connection->server.plugins) names += (names.empty() ? "" : ", ") + p.name;
-    return Fail({StatusCode::kNotFound,
-                 "server " + connection->server.server_id + " has no plugin '" + plugin +
-                     "' (it has: " + (names.empty() ? "none" : names) + ")",
-                 "plugin"});
+    return Fail(NotFound("plugin", "server " + connection->server.server_id + " has no plugin '" +
+                                       plugin + "' (it has: " + (names.empty() ? "none" : names) +
+                                       ")"));
   }
   auto payload = JsonToPayload(described->request_type, *json);
   if (!payload.ok()) return Fail(payload.status());

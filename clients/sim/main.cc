@@ -18,9 +18,9 @@
 #include <string>
 #include <vector>
 
-#include "bus/design_client.h"
 #include "command_line.h"
 #include "ilc_trials.h"
+#include "servotune/bus/design_client.h"
 #include "servotune/sdk/json.h"
 #include "servotune/sdk/plugin_loader.h"
 #include "simulated_machine.h"
@@ -56,7 +56,7 @@ StatusOr<Designer> LocalDesigner(const std::string& plugin_dir,
   *keep = std::make_shared<plugin::PluginSet>(plugin::LoadPluginDirectory(plugin_dir));
   const plugin::LoadedPlugin* p = (*keep)->Find("ilc");
   if (p == nullptr) {
-    return Status(StatusCode::kNotFound, "no plugin 'ilc' in " + plugin_dir, "--plugin-dir");
+    return NotFound("--plugin-dir", "no plugin 'ilc' in " + plugin_dir);
   }
   return Designer([p](const v1::IlcRequest& request) -> StatusOr<v1::IlcResult> {
     plugin::RunOutcome outcome = p->Run(request.SerializeAsString());
@@ -75,8 +75,7 @@ StatusOr<Designer> ServerDesigner(double timeout_s, std::shared_ptr<bus::DesignC
   if (!server.ok()) return server.status();
   const bus::PluginDescription* described = server->FindPlugin("ilc");
   if (described == nullptr) {
-    return Status(StatusCode::kNotFound, "server " + server->server_id + " has no plugin 'ilc'",
-                  "plugin");
+    return NotFound("plugin", "server " + server->server_id + " has no plugin 'ilc'");
   }
   *keep = std::shared_ptr<bus::DesignClient>(std::move(*client));
   bus::DesignClient* c = keep->get();
@@ -121,7 +120,7 @@ int RunIlc(int argc, char** argv) {
   if (!machine.ok()) {
     // The file goes into the message, the field path stays the plant's own.
     const Status& s = machine.status();
-    return Fail(Status(s.code(), s.message() + " (in " + values["plant-file"] + ")", s.field()));
+    return Fail(StatusAt(s.code(), s.field(), s.message() + " (in " + values["plant-file"] + ")"));
   }
 
   TrialOptions options;

@@ -41,7 +41,7 @@ class BandedCholesky {
       nnz += static_cast<size_t>(std::min<Eigen::Index>(band, q) + 1);
     cholmod_sparse* m = cholmod_allocate_sparse(n, n, nnz, /*sorted=*/1, /*packed=*/1,
                                                 /*stype=*/1, CHOLMOD_REAL, &common_);
-    if (m == nullptr) return {StatusCode::kInternal, "CHOLMOD could not allocate M", field};
+    if (m == nullptr) return StatusAt(StatusCode::kInternal, field, "CHOLMOD could not allocate M");
     int* start = static_cast<int*>(m->p);
     int* row = static_cast<int*>(m->i);
     double* value = static_cast<double*>(m->x);
@@ -72,14 +72,13 @@ class BandedCholesky {
     if (matrix_ != nullptr) cholmod_free_sparse(&matrix_, &common_);
     matrix_ = m;  // kept for Multiply() and the constrained QP's Hessian
     if (!analysed || common_.status < CHOLMOD_OK) {
-      return {StatusCode::kFailed, "CHOLMOD failed (status " + std::to_string(common_.status) + ")",
-              field};
+      return StatusAt(StatusCode::kFailed, field,
+                      "CHOLMOD failed (status " + std::to_string(common_.status) + ")");
     }
     if (factor_->minor < static_cast<size_t>(n)) {
-      return {StatusCode::kFailed,
-              "M = J'W_e J + W_ff + W_dff is not positive definite (column " +
-                  std::to_string(factor_->minor) + ")",
-              field};
+      return StatusAt(StatusCode::kFailed, field,
+                      "M = J'W_e J + W_ff + W_dff is not positive definite (column " +
+                          std::to_string(factor_->minor) + ")");
     }
     return {};
   }
@@ -199,13 +198,12 @@ StatusOr<LiftedUpdate> UpdateLifted(const std::vector<ProcessSensitivity>& model
       }
     }
     if (axis_band > kMaxLiftedBandwidth) {
-      return Status(StatusCode::kFailed,
-                    "SG's impulse response stays above " + std::to_string(band_tolerance) +
-                        " of its peak for " + std::to_string(axis_band) + " samples (limit " +
-                        std::to_string(kMaxLiftedBandwidth) +
-                        "): the lifted matrices are not banded; add feedback or raise "
-                        "band_tolerance",
-                    field);
+      return StatusAt(StatusCode::kFailed, field,
+                      "SG's impulse response stays above " + std::to_string(band_tolerance) +
+                          " of its peak for " + std::to_string(axis_band) + " samples (limit " +
+                          std::to_string(kMaxLiftedBandwidth) +
+                          "): the lifted matrices are not banded; add feedback or raise "
+                          "band_tolerance");
     }
     update.bandwidth.push_back(static_cast<int>(axis_band));
     band = std::max(band, axis_band);

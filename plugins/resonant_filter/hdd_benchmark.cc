@@ -42,20 +42,19 @@ StatusOr<v1::ResonantFilterRequest> LoadHddBenchmark(const std::string& director
     const Eigen::ArrayXcd* gv = csv->Find("gv");
     const Eigen::ArrayXcd* d = csv->Find("d");
     if (!gp || !gv || !d) {
-      return Status(StatusCode::kInvalidArgument, path + ": expected channels gp, gv and d", field);
+      return InvalidArgument(field, path + ": expected channels gp, gv and d");
     }
     if (grid.size() == 0) {
       grid = csv->freq_hz;
       if (grid.size() < 2) {
-        return Status(StatusCode::kInvalidArgument, path + ": fewer than 2 grid points", field);
+        return InvalidArgument(field, path + ": fewer than 2 grid points");
       }
       for (Eigen::Index k = 0; k < grid.size(); k += options.stride) request.add_freq_hz(grid[k]);
       // d is the DFT of a 1 s window: one bin per point of the file's 1 Hz grid, whatever the
       // stride (the RMS of e weights each kept point by the bins it stands for).
       request.set_spectrum_bin_hz(grid[1] - grid[0]);
     } else if (csv->freq_hz.size() != grid.size() || !(csv->freq_hz == grid).all()) {
-      return Status(StatusCode::kInvalidArgument, path + ": grid differs from the first case's",
-                    field);
+      return InvalidArgument(field, path + ": grid differs from the first case's");
     }
     v1::ResonantFilterCase* c = request.add_cases();
     c->set_name("case " + std::to_string(n));

@@ -1,39 +1,50 @@
-# ---- server core (job store, worker pool, worker protocol) and servotune-worker -------------------
-# The server process never runs plugin or control code: the core links the SDK only for Status
-# (the static library contributes just the objects used) and includes only status.h and the plugin
-# headers. servotune-worker is the process that dlopens the plugins (DESIGN.md §6).
-add_library(servotune_server_core STATIC
-  job_store.cc
-  worker_pool.cc
-  worker_protocol.cc)
-target_include_directories(servotune_server_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_options(servotune_server_core PRIVATE ${SERVOTUNE_WARNINGS})
-target_link_libraries(servotune_server_core PUBLIC servotune_sdk SQLite::SQLite3 Threads::Threads)
+# servotuned and servotune-worker (DESIGN.md §6). The server knows no control maths: nothing here
+# links the numerical sdk (servotune_check_layering in the top-level CMakeLists.txt makes that a
+# configure error, and the ctest layering_symbols checks the built binaries). The worker runs
+# plugin code, but through the plugin host only; each plugin library brings its own numerics.
 
-# log.cc (the server's JSON log lines) is compiled in directly: the worker needs nothing else of the
-# daemon, and must not link the bus.
-add_executable(servotune-worker ${PROJECT_SOURCE_DIR}/server/worker/main.cc log.cc)
+# The pipe protocol between the worker pool and servotune-worker.
+add_library(servotune_worker_protocol STATIC worker_protocol.cc)
+target_include_directories(servotune_worker_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(servotune_worker_protocol PRIVATE ${SERVOTUNE_WARNINGS})
+target_link_libraries(servotune_worker_protocol PUBLIC servotune_core)
+
+add_executable(servotune-worker ${PROJECT_SOURCE_DIR}/server/worker/main.cc)
 target_compile_options(servotune-worker PRIVATE ${SERVOTUNE_WARNINGS})
-target_link_libraries(servotune-worker PRIVATE servotune_server_core servotune_sdk)
+target_link_libraries(servotune-worker PRIVATE servotune_worker_protocol servotune_plugin_host)
 set_target_properties(servotune-worker PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
-# ---- end of server core ---------------------------------------------------------------------------
 
-# ---- bus, dispatcher and servotuned (the bus side, DESIGN.md §5-6) --------------------------------
-add_subdirectory(bus)
+# The worker pool: worker processes (RAII), one request's run on a worker, the pool's slots.
+add_library(servotune_worker_pool STATIC
+  worker_process.cc
+  worker_run.cc
+  worker_pool.cc)
+target_compile_options(servotune_worker_pool PRIVATE ${SERVOTUNE_WARNINGS})
+target_link_libraries(servotune_worker_pool PUBLIC servotune_worker_protocol Threads::Threads)
 
-# The daemon's parts (config, logs, dispatcher, bus adapter) as a library, so tests link them too.
+# The job store: the interface (job_store.h) and its SQLite backend.
+add_library(servotune_job_store STATIC sqlite_job_store.cc)
+target_include_directories(servotune_job_store PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(servotune_job_store PRIVATE ${SERVOTUNE_WARNINGS})
+target_link_libraries(servotune_job_store PUBLIC servotune_core servotune_bus_messages
+  SQLite::SQLite3)
+
+# The daemon's parts (configuration, the dispatcher and its units, the bus adapter) as a library,
+# so tests link them too.
 add_library(servotune_daemon STATIC
   config.cc
-  log.cc
+  envelope.cc
+  job_queue.cc
+  publication.cc
+  heartbeat.cc
   dispatcher.cc
   bus_adapter.cc)
-target_include_directories(servotune_daemon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(servotune_daemon PRIVATE ${SERVOTUNE_WARNINGS})
-target_link_libraries(servotune_daemon PUBLIC servotune_server_core servotune_bus servotune_proto)
+target_link_libraries(servotune_daemon PUBLIC servotune_job_store servotune_worker_pool
+  servotune_bus servotune_proto servotune_plugin_host)
 
 add_executable(servotuned main.cc)
 target_compile_options(servotuned PRIVATE ${SERVOTUNE_WARNINGS})
 target_compile_definitions(servotuned PRIVATE SERVOTUNE_VERSION="${PROJECT_VERSION}")
 target_link_libraries(servotuned PRIVATE servotune_daemon)
 set_target_properties(servotuned PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
-# ---- end of bus side ------------------------------------------------------------------------------

@@ -1,11 +1,10 @@
 #include "bus_adapter.h"
 
-#include "bus/endpoint.h"
-#include "log.h"
+#include "servotune/bus/endpoint.h"
+#include "servotune/sdk/clock.h"
+#include "servotune/sdk/log.h"
 
 namespace servotune::server {
-
-using Clock = std::chrono::steady_clock;
 
 struct BusAdapter::Impl {
   std::unique_ptr<bus::Participant> participant;  // first: destroyed last
@@ -26,28 +25,21 @@ StatusOr<std::unique_ptr<BusAdapter>> BusAdapter::Open(const bus::BusOptions& op
   std::unique_ptr<BusAdapter> adapter(new BusAdapter());
   adapter->impl_ = std::make_unique<Impl>();
   Impl& b = *adapter->impl_;
-  auto p = bus::Participant::Open(options);
-  if (!p.ok()) return p.status();
-  b.participant = std::move(*p);
+  ASSIGN_OR_RETURN(b.participant, bus::Participant::Open(options));
   const bus::Participant& pp = *b.participant;
-  SERVOTUNE_BUS_ASSIGN_OR_RETURN(b.request_topic, bus::Topic<bus::DesignRequest>::Create(pp));
-  SERVOTUNE_BUS_ASSIGN_OR_RETURN(b.status_topic, bus::Topic<bus::DesignStatus>::Create(pp));
-  SERVOTUNE_BUS_ASSIGN_OR_RETURN(b.result_topic, bus::Topic<bus::DesignResult>::Create(pp));
-  SERVOTUNE_BUS_ASSIGN_OR_RETURN(b.cancel_topic, bus::Topic<bus::CancelRequest>::Create(pp));
-  SERVOTUNE_BUS_ASSIGN_OR_RETURN(b.server_topic, bus::Topic<bus::ServerStatus>::Create(pp));
-  SERVOTUNE_BUS_ASSIGN_OR_RETURN(b.request_reader,
-                                 bus::Reader<bus::DesignRequest>::Create(pp, b.request_topic));
-  SERVOTUNE_BUS_ASSIGN_OR_RETURN(b.cancel_reader,
-                                 bus::Reader<bus::CancelRequest>::Create(pp, b.cancel_topic));
-  SERVOTUNE_BUS_ASSIGN_OR_RETURN(b.status_writer,
-                                 bus::Writer<bus::DesignStatus>::Create(pp, b.status_topic));
-  SERVOTUNE_BUS_ASSIGN_OR_RETURN(b.result_writer,
-                                 bus::Writer<bus::DesignResult>::Create(pp, b.result_topic));
-  SERVOTUNE_BUS_ASSIGN_OR_RETURN(b.server_writer,
-                                 bus::Writer<bus::ServerStatus>::Create(pp, b.server_topic));
-  SERVOTUNE_BUS_ASSIGN_OR_RETURN(b.waitset, bus::WaitSet::Create(pp));
+  ASSIGN_OR_RETURN(b.request_topic, bus::Topic<bus::DesignRequest>::Create(pp));
+  ASSIGN_OR_RETURN(b.status_topic, bus::Topic<bus::DesignStatus>::Create(pp));
+  ASSIGN_OR_RETURN(b.result_topic, bus::Topic<bus::DesignResult>::Create(pp));
+  ASSIGN_OR_RETURN(b.cancel_topic, bus::Topic<bus::CancelRequest>::Create(pp));
+  ASSIGN_OR_RETURN(b.server_topic, bus::Topic<bus::ServerStatus>::Create(pp));
+  ASSIGN_OR_RETURN(b.request_reader, bus::Reader<bus::DesignRequest>::Create(pp, b.request_topic));
+  ASSIGN_OR_RETURN(b.cancel_reader, bus::Reader<bus::CancelRequest>::Create(pp, b.cancel_topic));
+  ASSIGN_OR_RETURN(b.status_writer, bus::Writer<bus::DesignStatus>::Create(pp, b.status_topic));
+  ASSIGN_OR_RETURN(b.result_writer, bus::Writer<bus::DesignResult>::Create(pp, b.result_topic));
+  ASSIGN_OR_RETURN(b.server_writer, bus::Writer<bus::ServerStatus>::Create(pp, b.server_topic));
+  ASSIGN_OR_RETURN(b.waitset, bus::WaitSet::Create(pp));
   for (dds_entity_t c : {b.request_reader.condition(), b.cancel_reader.condition()}) {
-    if (Status st = b.waitset.Attach(c, c); !st.ok()) return st;
+    RETURN_IF_ERROR(b.waitset.Attach(c, c));
   }
   return adapter;
 }
@@ -99,20 +91,17 @@ Status BusAdapter::Serve(Dispatcher* dispatcher,
       next_status = Clock::now() + status_period;
     }
     const auto wait = std::min<Clock::duration>(kStopCheck, next_status - Clock::now());
-    auto woke = b.waitset.Wait(wait);
-    if (!woke.ok()) return woke.status();
+    RETURN_IF_ERROR(b.waitset.Wait(wait).status());
     for (;;) {
-      auto requests = b.request_reader.Take();
-      if (!requests.ok()) return requests.status();
-      auto cancels = b.cancel_reader.Take();
-      if (!cancels.ok()) return cancels.status();
-      if (requests->empty() && cancels->empty()) break;
-      for (auto& r : *requests) {
+      ASSIGN_OR_RETURN(auto requests, b.request_reader.Take());
+      ASSIGN_OR_RETURN(auto cancels, b.cancel_reader.Take());
+      if (requests.empty() && cancels.empty()) break;
+      for (auto& r : requests) {
         // Invalid samples only say a client withdrew its request (done with it): nothing to do.
         if (!r.info.valid_data) continue;
         dispatcher->Submit(r.message, r.info.source_unix_ms);
       }
-      for (auto& c : *cancels) {
+      for (auto& c : cancels) {
         if (c.info.valid_data) dispatcher->Cancel(c.message);
       }
     }

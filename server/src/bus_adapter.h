@@ -9,9 +9,9 @@
 #include <memory>
 #include <string>
 
-#include "bus/messages.h"
-#include "bus/participant.h"
 #include "dispatcher.h"
+#include "servotune/bus/messages.h"
+#include "servotune/bus/participant.h"
 
 namespace servotune::server {
 

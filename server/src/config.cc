@@ -8,7 +8,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "servotune/sdk/plugin_loader.h"
+#include "servotune/sdk/plugin_directory.h"
 
 namespace servotune::server {
 namespace {
@@ -93,15 +93,11 @@ Status ApplyDefaultsAndValidate(v1::ServerConfig* c) {
                            std::to_string(b->max_retained_results()) + " is more than " +
                                std::to_string(kMaxRetainedResultsCeiling));
   }
-  if (Status st = CheckSeconds(l->default_timeout_s(), "limits.default_timeout_s"); !st.ok()) {
-    return st;
-  }
-  if (Status st = CheckSeconds(l->cancel_grace_s(), "limits.cancel_grace_s"); !st.ok()) return st;
-  if (Status st = CheckSeconds(l->progress_interval_s(), "limits.progress_interval_s"); !st.ok()) {
-    return st;
-  }
+  RETURN_IF_ERROR(CheckSeconds(l->default_timeout_s(), "limits.default_timeout_s"));
+  RETURN_IF_ERROR(CheckSeconds(l->cancel_grace_s(), "limits.cancel_grace_s"));
+  RETURN_IF_ERROR(CheckSeconds(l->progress_interval_s(), "limits.progress_interval_s"));
   for (const auto& [name, seconds] : l->plugin_timeout_s()) {
-    if (Status st = CheckSeconds(seconds, "limits.plugin_timeout_s." + name); !st.ok()) return st;
+    RETURN_IF_ERROR(CheckSeconds(seconds, "limits.plugin_timeout_s." + name));
   }
   const std::string level = c->log_level();
   if (level != "debug" && level != "info" && level != "warn" && level != "error") {

@@ -1,6 +1,7 @@
 // The dispatcher (DESIGN.md §5-6): takes design requests (plain C++ values, translated from the bus
-// by the bus adapter; nothing here knows DDS), checks their envelope, persists them, runs them on
-// the worker pool and publishes their status and result.
+// by the bus adapter; nothing here knows DDS), checks their envelope (envelope.h), persists them
+// (job_store.h), runs them on the worker pool and publishes their status and result
+// (publication.h; heartbeat.h keeps quiet ones alive).
 //
 // The order of events is the server's guarantee:
 //   accepted:  JobStore::Accept, then `accepted` is published;
@@ -8,6 +9,9 @@
 //   restart:   every finished-but-unpublished job is published, every accepted or running job
 //   resumed.
 // A request_id runs at most once to completion: a duplicate gets the first request's answer.
+//
+// How many requests run at once is the worker pool's size, and only that: the dispatcher runs one
+// thread per worker.
 #pragma once
 
 #include <chrono>
@@ -15,24 +19,17 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
-#include "bus/messages.h"
+#include "envelope.h"
 #include "job_store.h"
+#include "publication.h"
+#include "servotune/bus/messages.h"
 #include "servotune/sdk/status.h"
 #include "worker_pool.h"
 
 namespace servotune::server {
-
-// Where the dispatcher's answers go: the bus adapter in servotuned.
-class DesignPublisher {
- public:
-  virtual ~DesignPublisher() = default;
-  virtual Status PublishStatus(const bus::DesignStatus& status) = 0;
-  virtual Status PublishResult(const bus::DesignResult& result) = 0;
-  // The request's status and result leave the bus (their retention is over).
-  virtual void Retire(const std::string& request_id) = 0;
-};
 
 struct DispatcherOptions {
   std::string server_id;
@@ -43,14 +40,7 @@ struct DispatcherOptions {
   std::chrono::milliseconds progress_interval{1000};  // running status at least this often
   std::chrono::milliseconds result_retention{std::chrono::hours(1)};
   size_t max_retained_results = 1024;
-  int threads = 2;  // requests run at once (the worker pool's size)
 };
-
-// The checks a request passes before it is accepted: everything the server can tell without the
-// plugin (api_version, request_id, plugin, payload_type, payload size, deadline). The first problem
-// found, naming the field; ok when none.
-Status ValidateEnvelope(const bus::DesignRequest& request, const std::vector<PluginInfo>& plugins,
-                        uint64_t max_payload_bytes, int64_t now_unix_ms);
 
 class Dispatcher {
  public:
@@ -61,7 +51,7 @@ class Dispatcher {
   Dispatcher& operator=(const Dispatcher&) = delete;
 
   // Publishes what a previous run finished but did not publish, resumes what it accepted but did
-  // not finish, and starts the run threads.
+  // not finish, and starts the run threads (one per worker) and the heartbeat.
   Status Start();
 
   // A request from the bus. `sent_unix_ms` is when its writer wrote it: a duplicate of a finished

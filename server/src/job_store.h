@@ -1,21 +1,30 @@
-// The job store (DESIGN.md §6): every accepted request and its outcome, in SQLite (WAL mode).
-// A request is written before it is acknowledged; a result is written before it is published. After
-// a crash the server resumes every request that is accepted or running, and publishes every
-// finished result not yet marked published.
+// The job store (DESIGN.md §6): every accepted request and its outcome. One interface, one backend
+// per database: SQLite (sqlite_job_store.h) is the embedded default for one server; PostgreSQL
+// (for several servers sharing a domain) implements the same interface.
+//
+// What the server relies on, whatever the backend:
+// - a request is stored (Accept) before it is acknowledged, and its outcome (Finish) before it is
+//   published; MarkPublished follows the publication;
+// - Accept is idempotent by request_id: a duplicate gets the first request's record;
+// - a request completes at most once: Finish of a request that is already final is refused and
+//   the first outcome kept;
+// - after a crash, Unfinished() lists what to resume and Unpublished() what to publish again.
+// Every call is atomic and may be made from any thread.
 #pragma once
 
 #include <cstdint>
-#include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
+#include "servotune/bus/design_state.h"
 #include "servotune/sdk/status.h"
 
 namespace servotune::server {
 
-enum class JobState { kAccepted, kRunning, kDone, kFailed, kCancelled, kRejected };
-const char* JobStateName(JobState s);  // "accepted", "running", ...
+using bus::DesignState;
 
 struct JobRecord {
   // From the request.
@@ -28,7 +37,7 @@ struct JobRecord {
   int32_t priority = 0;
   std::string machine_id;
   // Outcome.
-  JobState state = JobState::kAccepted;
+  DesignState state = DesignState::kAccepted;
   int32_t error_code = 0;  // servotune.v1.Status.Code when failed/rejected/cancelled
   std::string message;
   std::string field;
@@ -40,55 +49,55 @@ struct JobRecord {
   int64_t finished_unix_ms = 0;
 };
 
-struct JobStoreOptions {
-  // The store always runs in WAL mode with a 5 s busy timeout.
-  // FULL: fsync on every commit (survives power loss). NORMAL: WAL without fsync per commit
-  // (survives a process crash or kill -9, which is what the server guarantees by default, but a
-  // power loss or kernel panic may lose the last commits).
-  bool synchronous_full = false;
+// How a request ended, for JobStore::Finish. The strings are views of the caller's bytes (a result
+// may be tens of MB), read during the call.
+struct JobOutcome {
+  DesignState state = DesignState::kDone;  // a final state: done, failed, cancelled (or rejected)
+  Status error;                            // why, when not done (code, field, message)
+  std::string_view result_type;            // when done: the result message's full name
+  std::string_view result;                 // when done: its bytes
+
+  static JobOutcome Done(std::string_view result_type, std::string_view result) {
+    return {DesignState::kDone, Status::Ok(), result_type, result};
+  }
+  // Failed or cancelled (any state but done), and why.
+  static JobOutcome Ended(DesignState state, Status error) {
+    return {state, std::move(error), {}, {}};
+  }
 };
 
 class JobStore {
  public:
-  static StatusOr<std::unique_ptr<JobStore>> Open(const std::string& path,
-                                                  const JobStoreOptions& options = {});
-  ~JobStore();
+  virtual ~JobStore() = default;
 
   // Inserts `request` as accepted if its request_id is new. Returns the stored record and whether
-  // it was new (a duplicate returns the first request's record, whatever its state).
+  // it was new (a duplicate returns the first request's record, whatever its state). `request` is
+  // taken by value so a caller that moves it in does not copy the payload again.
   struct AcceptOutcome {
     bool is_new = false;
     JobRecord record;
   };
-  // `request` is taken by value so a caller that moves it in (the dispatcher) does not copy the
-  // payload again: a new record is moved into the outcome.
-  StatusOr<AcceptOutcome> Accept(JobRecord request);
+  virtual StatusOr<AcceptOutcome> Accept(JobRecord request) = 0;
 
-  Status MarkRunning(const std::string& request_id);  // attempts += 1
-  // Final state with its error (if any) and result bytes (if done); published = false. Only an
-  // accepted or running request can be finished (or marked running): a second Finish of a final
-  // request is refused (kInvalidArgument, "... already done") and the first outcome is kept, so a
-  // request never completes twice. Unknown id: kNotFound.
-  Status Finish(const std::string& request_id, JobState state, int32_t error_code,
-                const std::string& message, const std::string& field,
-                const std::string& result_type, const std::string& result);
-  Status MarkPublished(const std::string& request_id);
+  // Accepted or running -> running, attempts += 1.
+  virtual Status MarkRunning(const std::string& request_id) = 0;
+  // The final state with its error (if any) and result (if done); published = false. Only an
+  // accepted or running request can be finished (or marked running): a request already final is
+  // refused (kInvalidArgument, "... already done") and its first outcome kept. Unknown id:
+  // kNotFound.
+  virtual Status Finish(const std::string& request_id, const JobOutcome& outcome) = 0;
+  virtual Status MarkPublished(const std::string& request_id) = 0;
 
-  StatusOr<std::optional<JobRecord>> Get(const std::string& request_id) const;
+  virtual StatusOr<std::optional<JobRecord>> Get(const std::string& request_id) const = 0;
   // Accepted or running, oldest first: what to resume after a restart.
-  StatusOr<std::vector<JobRecord>> Unfinished() const;
+  virtual StatusOr<std::vector<JobRecord>> Unfinished() const = 0;
   // Finished but not yet published: what to publish after a restart.
-  StatusOr<std::vector<JobRecord>> Unpublished() const;
+  virtual StatusOr<std::vector<JobRecord>> Unpublished() const = 0;
   // Counts per state, for ServerStatus.
-  StatusOr<std::vector<std::pair<JobState, int64_t>>> CountByState() const;
+  virtual StatusOr<std::vector<std::pair<DesignState, int64_t>>> CountByState() const = 0;
   // Deletes finished and published jobs that finished before the given time (result retention).
   // Unpublished results are kept until they are published.
-  Status PurgeFinishedBefore(int64_t unix_ms);
-
- private:
-  JobStore() = default;
-  struct Impl;
-  std::unique_ptr<Impl> impl_;
+  virtual Status PurgeFinishedBefore(int64_t unix_ms) = 0;
 };
 
 }  // namespace servotune::server

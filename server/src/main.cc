@@ -15,16 +15,16 @@
 #include "bus_adapter.h"
 #include "config.h"
 #include "dispatcher.h"
-#include "job_store.h"
-#include "log.h"
 #include "servotune/plugin.h"
+#include "servotune/sdk/log.h"
+#include "sqlite_job_store.h"
 #include "worker_pool.h"
 
 namespace {
 
 namespace st = servotune;
 namespace server = servotune::server;
-namespace log = servotune::server::log;
+namespace log = servotune::log;
 
 std::atomic<bool> stop_requested{false};
 static_assert(std::atomic<bool>::is_always_lock_free, "set from a signal handler");
@@ -74,9 +74,9 @@ st::StatusOr<Overrides> ParseArgs(int argc, char** argv) {
     } else if (flag == "--log-level") {
       o.log_level = value;
     } else if (flag == "--workers") {
-      if (auto s = ParseInt(flag, value, 1, 64, &o.workers); !s.ok()) return s;
+      RETURN_IF_ERROR(ParseInt(flag, value, 1, 64, &o.workers));
     } else if (flag == "--domain") {
-      if (auto s = ParseInt(flag, value, 0, 230, &o.domain); !s.ok()) return s;
+      RETURN_IF_ERROR(ParseInt(flag, value, 0, 230, &o.domain));
     } else {
       return st::InvalidArgument(flag, "unknown option");
     }
@@ -126,7 +126,7 @@ int main(int argc, char** argv) {
   std::signal(SIGPIPE, SIG_IGN);  // a worker that dies mid-write must not kill the server
 
   const servotune::v1::ServerConfig& c = *config;
-  const int64_t started_unix_ms = st::bus::NowUnixMs();
+  const int64_t started_unix_ms = st::NowUnixMs();
   log::Info("starting",
             {{"server_id", c.server_id()},
              {"version", SERVOTUNE_VERSION},
@@ -137,9 +137,9 @@ int main(int argc, char** argv) {
              {"max_payload_bytes", static_cast<int64_t>(c.limits().max_payload_bytes())},
              {"pid", static_cast<int>(getpid())}});
 
-  server::JobStoreOptions store_options;
+  server::SqliteJobStoreOptions store_options;
   store_options.synchronous_full = c.job_store_synchronous_full();
-  auto store = server::JobStore::Open(c.job_store(), store_options);
+  auto store = server::OpenSqliteJobStore(c.job_store(), store_options);
   if (!store.ok()) return Fail("job_store_failed", store.status(), 1);
 
   server::WorkerPoolOptions pool_options;
@@ -179,7 +179,6 @@ int main(int argc, char** argv) {
       std::chrono::milliseconds(static_cast<int64_t>(c.limits().progress_interval_s() * 1000));
   options.result_retention = std::chrono::seconds(c.bus().result_retention_s());
   options.max_retained_results = c.bus().max_retained_results();
-  options.threads = static_cast<int>(c.workers());
   server::Dispatcher dispatcher(options, store->get(), pool->get(), adapter->get());
   if (auto s = dispatcher.Start(); !s.ok()) return Fail("resume_failed", s, 1);
 
@@ -201,7 +200,7 @@ int main(int argc, char** argv) {
     s.jobs = load.handled;
     s.max_payload_bytes = c.limits().max_payload_bytes();
     s.started_unix_ms = started_unix_ms;
-    s.time_unix_ms = st::bus::NowUnixMs();
+    s.time_unix_ms = st::NowUnixMs();
     s.host = host;
     s.pid = static_cast<int32_t>(getpid());
     return s;

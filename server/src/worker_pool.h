@@ -1,8 +1,11 @@
 // Plugin work runs in supervised worker processes (DESIGN.md §6): the server process never runs
 // plugin code, so a plugin that crashes (SIGSEGV, abort), hangs or leaks fails its request and
-// nothing else. Each worker is a long-lived `servotune-worker` process that dlopens the plugin
-// directory and runs one request at a time, talking to the server over pipes (framed messages:
-// request, progress, result, cancel). A worker that dies is replaced.
+// nothing else. Each worker is a long-lived `servotune-worker` process (worker_process.h) that
+// dlopens the plugin directory and runs one request at a time, talking to the server over pipes
+// (worker_protocol.h; one request's run: worker_run.h). A worker that dies is replaced.
+//
+// The pool's size is the server's one figure of concurrency: the dispatcher runs as many requests
+// at once as the pool has workers (size()).
 #pragma once
 
 #include <chrono>
@@ -11,18 +14,14 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
+#include "plugin_info.h"
 #include "servotune/sdk/status.h"
+#include "worker_run.h"
 
 namespace servotune::server {
-
-struct PluginInfo {
-  std::string name;
-  std::string version;
-  std::string request_type;
-  std::string result_type;
-};
 
 struct WorkerPoolOptions {
   std::string worker_executable;  // path of servotune-worker
@@ -36,19 +35,6 @@ struct WorkerPoolOptions {
   std::function<void(const std::string& event)> log;
 };
 
-struct WorkOutcome {
-  // ok; the plugin's error; INTERNAL "plugin 'x' crashed: SIGSEGV (signal 11)" (or "... crashed:
-  // exited with code 3"); DEADLINE_EXCEEDED; CANCELLED. After a cancel the plugin's own answer is
-  // kept if it comes within the grace (normally CANCELLED; its result if it had just finished);
-  // after the timeout the outcome is DEADLINE_EXCEEDED whatever the plugin answers.
-  Status status;
-  std::string result;  // result bytes when ok
-};
-
-using WorkProgressFn =
-    std::function<void(double progress, int64_t iteration, double objective, std::string_view msg)>;
-using WorkCancelledFn = std::function<bool()>;
-
 class WorkerPool {
  public:
   // Starts the workers; fails if the worker cannot start. Sets SIGPIPE to ignored if it has its
@@ -58,12 +44,14 @@ class WorkerPool {
   static StatusOr<std::unique_ptr<WorkerPool>> Start(const WorkerPoolOptions& options);
   ~WorkerPool();  // stops the workers
 
+  // How many requests run at once: the number of workers.
+  int size() const;
   const std::vector<PluginInfo>& plugins() const;
   const std::vector<std::pair<std::string, std::string>>& refused() const;  // (path, reason)
   const PluginInfo* Find(const std::string& plugin) const;
 
   // Runs one request on a free worker, blocking the calling thread until it ends (thread-safe; at
-  // most `workers` run at once, further callers wait). timeout 0 = none; it counts from the call,
+  // most size() run at once, further callers wait). timeout 0 = none; it counts from the call,
   // so it includes waiting for a free worker. progress and cancelled are called on the calling
   // thread; cancelled is polled every 20 ms. A worker that dies before it started the request
   // (killed while idle) is replaced and the request sent once more: it never runs twice. Not to be

@@ -36,13 +36,6 @@ bool KnownType(uint8_t t) {
          t <= static_cast<uint8_t>(FrameType::kCancel);
 }
 
-// Milliseconds poll() may wait before `deadline` (-1: forever).
-int PollTimeoutMs(Clock::time_point deadline) {
-  if (deadline == Clock::time_point::max()) return -1;
-  const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
-  return static_cast<int>(std::clamp<int64_t>(left.count() + 1, 0, 60'000));
-}
-
 std::string ErrnoText(int err) { return std::strerror(err); }
 
 Status Malformed(FrameType type) {
@@ -51,6 +44,12 @@ Status Malformed(FrameType type) {
 }
 
 }  // namespace
+
+int PollTimeoutMs(Clock::time_point deadline) {
+  if (deadline == Clock::time_point::max()) return -1;
+  const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
+  return static_cast<int>(std::clamp<int64_t>(left.count() + 1, 0, 60'000));
+}
 
 Status WriteFrame(int fd, FrameType type, std::initializer_list<std::string_view> parts,
                   Clock::time_point deadline) {
@@ -299,7 +298,7 @@ Status DecodeResult(std::string_view body, uint64_t* job, Status* status, size_t
   if (!r.U64(job) || !r.I32(&code) || !r.Str(&message) || !r.Str(&field)) {
     return Malformed(FrameType::kResult);
   }
-  *status = Status(static_cast<StatusCode>(code), std::move(message), std::move(field));
+  *status = StatusAt(static_cast<StatusCode>(code), std::move(field), std::move(message));
   *result_offset = r.offset_in(body);
   return Status::Ok();
 }

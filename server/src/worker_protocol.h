@@ -25,8 +25,9 @@
 #include <utility>
 #include <vector>
 
+#include "plugin_info.h"
+#include "servotune/sdk/clock.h"
 #include "servotune/sdk/status.h"
-#include "worker_pool.h"
 
 namespace servotune::server::protocol {
 
@@ -50,7 +51,8 @@ struct Frame {
   std::string body;
 };
 
-using Clock = std::chrono::steady_clock;
+// Milliseconds poll() may wait before `deadline` (-1: forever, for Clock::time_point::max()).
+int PollTimeoutMs(Clock::time_point deadline);
 
 // Writes one frame whose body is the concatenation of `parts`. Survives partial writes and EINTR;
 // on a non-blocking fd it waits for room with poll() until `deadline` (kDeadlineExceeded after).

@@ -22,7 +22,8 @@
 #include <string>
 #include <thread>
 
-#include "log.h"
+#include "servotune/sdk/clock.h"
+#include "servotune/sdk/log.h"
 #include "servotune/sdk/memory.h"
 #include "servotune/sdk/plugin_loader.h"
 #include "worker_protocol.h"
@@ -31,7 +32,6 @@ namespace servotune::worker {
 namespace {
 
 namespace protocol = server::protocol;
-using Clock = std::chrono::steady_clock;
 
 // Progress frames go out at most this often.
 constexpr auto kProgressInterval = std::chrono::milliseconds(50);
@@ -39,9 +39,9 @@ constexpr auto kProgressInterval = std::chrono::milliseconds(50);
 // Logged (one JSON line on stderr, shared with the server) and the worker ends; the server sees
 // the exit code and replaces it.
 [[noreturn]] void Fatal(const std::string& message) {
-  server::log::Error("worker_failed", {{"component", "servotune-worker"},
-                                       {"pid", static_cast<int>(getpid())},
-                                       {"message", message}});
+  log::Error("worker_failed", {{"component", "servotune-worker"},
+                               {"pid", static_cast<int>(getpid())},
+                               {"message", message}});
   _exit(1);
 }
 
@@ -243,7 +243,7 @@ int Main(int argc, char** argv) {
 
     plugin::RunOutcome outcome;
     if (const plugin::LoadedPlugin* p = plugins.Find(name); p == nullptr) {
-      outcome.status = Status(StatusCode::kNotFound, "no plugin named '" + name + "'", "plugin");
+      outcome.status = NotFound("plugin", "no plugin named '" + name + "'");
     } else {
       progress.BeginJob(job);
       outcome = p->Run(

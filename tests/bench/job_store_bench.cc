@@ -15,7 +15,7 @@
 #include <random>
 #include <string>
 
-#include "job_store.h"
+#include "sqlite_job_store.h"
 
 namespace servotune::server {
 namespace {
@@ -46,9 +46,9 @@ void BM_RequestLifecycle(benchmark::State& state) {
       fs::path(tmp != nullptr ? tmp : "/tmp") / ("job_store_bench_" + std::to_string(getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
-  JobStoreOptions options;
+  SqliteJobStoreOptions options;
   options.synchronous_full = state.range(1) != 0;
-  auto opened = JobStore::Open((dir / "jobs.sqlite").string(), options);
+  auto opened = OpenSqliteJobStore((dir / "jobs.sqlite").string(), options);
   if (!opened.ok()) {
     state.SkipWithError(opened.status().ToString().c_str());
     return;
@@ -77,8 +77,8 @@ void BM_RequestLifecycle(benchmark::State& state) {
     Check(state, store.MarkRunning(request.request_id));
     running_ms += MsSince(t);
     t = Clock::now();
-    Check(state, store.Finish(request.request_id, JobState::kDone, 0, "", "",
-                              "servotune.v1.TestNoopPayload", result));
+    Check(state, store.Finish(request.request_id,
+                              JobOutcome::Done("servotune.v1.TestNoopPayload", result)));
     finish_ms += MsSince(t);
     t = Clock::now();
     Check(state, store.MarkPublished(request.request_id));

@@ -164,7 +164,7 @@ TEST(WorkerProtocol, MessagesRoundTrip) {
   EXPECT_EQ(q.message, "iteration 3");
 
   const std::string body =
-      EncodeResultPrefix(11, Status(StatusCode::kInfeasible, "no notch fits", "notches[2]")) +
+      EncodeResultPrefix(11, StatusAt(StatusCode::kInfeasible, "notches[2]", "no notch fits")) +
       "BYTES";
   uint64_t job = 0;
   Status status;

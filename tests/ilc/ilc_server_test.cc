@@ -5,8 +5,8 @@
 
 #include <cstdlib>
 
-#include "bus/design_client.h"
 #include "harness.h"
+#include "servotune/bus/design_client.h"
 #include "servotune/sdk/json.h"
 #include "servotune/v1/ilc.pb.h"
 

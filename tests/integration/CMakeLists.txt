@@ -8,7 +8,7 @@ target_compile_definitions(servotune_integration_harness PRIVATE
     SERVOTUNE_TEST_PLUGIN_DIR="${SERVOTUNE_TEST_PLUGIN_DIR}")
 
 servotune_test(${CMAKE_CURRENT_SOURCE_DIR}/bus_integration_test.cc
-  servotune_integration_harness servotune_bus servotune_server_core)
+  servotune_integration_harness servotune_bus servotune_job_store)
 target_include_directories(bus_integration_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # The processes under test.
 set(SERVOTUNE_INTEGRATION_DEPS servotuned servotune-worker servotune
@@ -24,6 +24,9 @@ servotune_test(${CMAKE_CURRENT_SOURCE_DIR}/dispatcher_test.cc
 target_include_directories(dispatcher_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_dependencies(dispatcher_test servotune-worker servotune_plugin_test_sleep servotune_plugin_test_noop)
 
+# The dispatcher's queue of accepted requests (no processes).
+servotune_test(${CMAKE_CURRENT_SOURCE_DIR}/job_queue_test.cc servotune_daemon)
+
 # servotuned's configuration file.
 servotune_test(${CMAKE_CURRENT_SOURCE_DIR}/server_config_test.cc
   servotune_integration_harness servotune_daemon)
@@ -34,7 +37,7 @@ target_include_directories(server_config_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR
 if(SERVOTUNE_BENCH)
   add_executable(bus_bench bus_bench.cc)
   target_compile_options(bus_bench PRIVATE ${SERVOTUNE_WARNINGS})
-  target_link_libraries(bus_bench PRIVATE servotune_integration_harness servotune_bus)
+  target_link_libraries(bus_bench PRIVATE servotune_integration_harness servotune_bus servotune_proto)
   target_compile_definitions(bus_bench PRIVATE SERVOTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(bus_bench ${SERVOTUNE_INTEGRATION_DEPS})
 endif()

@@ -26,8 +26,8 @@
 #include <thread>
 #include <vector>
 
-#include "bus/design_client.h"
 #include "harness.h"
+#include "servotune/bus/design_client.h"
 #include "servotune/v1/analysis.pb.h"
 #include "servotune/v1/test_plugins.pb.h"
 

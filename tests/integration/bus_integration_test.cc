@@ -11,11 +11,11 @@
 #include <regex>
 #include <thread>
 
-#include "bus/design_client.h"
 #include "harness.h"
-#include "job_store.h"
+#include "servotune/bus/design_client.h"
 #include "servotune/v1/analysis.pb.h"
 #include "servotune/v1/test_plugins.pb.h"
+#include "sqlite_job_store.h"
 
 namespace servotune::testing {
 namespace {
@@ -179,12 +179,12 @@ TEST_F(BusIntegration, DuplicateRequestIdRunsOnceAndBothCallersGetTheResult) {
   const std::string log = server_->Log();
   EXPECT_EQ(CountOccurrences(log, "\"event\":\"running\",\"request_id\":\"" + id + "\""), 1) << log;
   ASSERT_EQ(server_->Stop(), 0);
-  auto store = server::JobStore::Open(server_->job_store());
+  auto store = server::OpenSqliteJobStore(server_->job_store());
   ASSERT_TRUE(store.ok()) << store.status().ToString();
   auto record = (*store)->Get(id);
   ASSERT_TRUE(record.ok() && record->has_value());
   EXPECT_EQ((*record)->attempts, 1);
-  EXPECT_EQ((*record)->state, server::JobState::kDone);
+  EXPECT_EQ((*record)->state, server::DesignState::kDone);
 }
 
 // ---- crash recovery ---------------------------------------------------------------------------
@@ -227,7 +227,7 @@ TEST_F(BusIntegration, KillNineWhileRunningResumesAndPublishesEachResultOnce) {
   ASSERT_EQ(running, 2) << server_->Log();
   server_->Kill9();
   {
-    auto store = server::JobStore::Open(server_->job_store());
+    auto store = server::OpenSqliteJobStore(server_->job_store());
     ASSERT_TRUE(store.ok());
     auto unfinished = (*store)->Unfinished();
     ASSERT_TRUE(unfinished.ok());
@@ -251,12 +251,12 @@ TEST_F(BusIntegration, KillNineWhileRunningResumesAndPublishesEachResultOnce) {
   for (const auto& id : {a, b, c}) EXPECT_EQ(Client().Find(id)->results_received, 1) << id;
 
   ASSERT_EQ(server_->Stop(), 0);
-  auto store = server::JobStore::Open(server_->job_store());
+  auto store = server::OpenSqliteJobStore(server_->job_store());
   ASSERT_TRUE(store.ok());
   for (const auto& [id, attempts] : {std::pair{a, 2}, {b, 2}, {c, 1}}) {
     auto r = (*store)->Get(id);
     ASSERT_TRUE(r.ok() && r->has_value()) << id;
-    EXPECT_EQ((*r)->state, server::JobState::kDone) << id;
+    EXPECT_EQ((*r)->state, server::DesignState::kDone) << id;
     EXPECT_TRUE((*r)->published) << id;
     EXPECT_EQ((*r)->attempts, attempts) << id << ": interrupted runs start again, queued ones once";
   }

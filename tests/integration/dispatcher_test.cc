@@ -11,6 +11,7 @@
 
 #include "harness.h"
 #include "servotune/v1/test_plugins.pb.h"
+#include "sqlite_job_store.h"
 
 namespace servotune::server {
 namespace {
@@ -31,8 +32,8 @@ class RecordingPublisher : public DesignPublisher {
       violations_.push_back(s.request_id + ": accepted published before it was stored");
     }
     if (IsFinal(s.state) && s.state != DesignState::kRejected &&
-        !(r.ok() && r->has_value() && (*r)->state != JobState::kAccepted &&
-          (*r)->state != JobState::kRunning)) {
+        !(r.ok() && r->has_value() && (*r)->state != DesignState::kAccepted &&
+          (*r)->state != DesignState::kRunning)) {
       violations_.push_back(s.request_id + ": final status published before it was stored");
     }
     changed_.notify_all();
@@ -43,7 +44,7 @@ class RecordingPublisher : public DesignPublisher {
     auto r = store_->Get(result.request_id);
     std::lock_guard lock(mutex_);
     results_.push_back(result);
-    if (!(r.ok() && r->has_value() && (*r)->state == JobState::kDone &&
+    if (!(r.ok() && r->has_value() && (*r)->state == DesignState::kDone &&
           (*r)->result == result.payload)) {
       violations_.push_back(result.request_id + ": result published before it was stored");
     }
@@ -104,7 +105,7 @@ class DispatcherTest : public ::testing::Test {
   void SetUp() override { OpenStore(); }
 
   void OpenStore() {
-    auto store = JobStore::Open(dir_.File("jobs.sqlite"));
+    auto store = OpenSqliteJobStore(dir_.File("jobs.sqlite"));
     ASSERT_TRUE(store.ok()) << store.status().ToString();
     store_ = std::move(*store);
     publisher_ = std::make_unique<RecordingPublisher>(store_.get());
@@ -120,11 +121,9 @@ class DispatcherTest : public ::testing::Test {
     pool_ = std::move(*pool);
   }
 
-  std::unique_ptr<Dispatcher> NewDispatcher(int workers,
-                                            std::chrono::milliseconds progress = 1000ms) {
+  std::unique_ptr<Dispatcher> NewDispatcher(std::chrono::milliseconds progress = 1000ms) {
     DispatcherOptions o;
     o.server_id = "test";
-    o.threads = workers;
     o.max_payload_bytes = 1 << 20;
     o.progress_interval = progress;
     auto d = std::make_unique<Dispatcher>(o, store_.get(), pool_.get(), publisher_.get());
@@ -208,7 +207,7 @@ TEST(ValidateEnvelope, NamesTheFieldOfEachProblem) {
 
 TEST_F(DispatcherTest, StoresBeforePublishingAndPublishesEachResultOnce) {
   StartPool(2);
-  auto d = NewDispatcher(2);
+  auto d = NewDispatcher();
   for (int i = 0; i < 6; ++i) d->Submit(Sleep("job-" + std::to_string(i), 100), bus::NowUnixMs());
   for (int i = 0; i < 6; ++i) {
     const std::string id = "job-" + std::to_string(i);
@@ -230,9 +229,31 @@ TEST_F(DispatcherTest, StoresBeforePublishingAndPublishesEachResultOnce) {
   }
 }
 
+// The worker pool's size is the one figure of concurrency: with two workers, two of three
+// requests run at once and the third waits in the queue.
+TEST_F(DispatcherTest, RunsAsManyRequestsAtOnceAsThePoolHasWorkers) {
+  StartPool(2);
+  auto d = NewDispatcher();
+  for (int i = 0; i < 3; ++i) d->Submit(Sleep("c-" + std::to_string(i), 600), bus::NowUnixMs());
+  int most_busy = 0;
+  bool two_running_one_waiting = false;
+  for (int i = 0; i < 500 && publisher_->StatusesOf("c-2").size() < 3; ++i) {
+    const Dispatcher::Load load = d->load();
+    EXPECT_EQ(load.workers, 2);
+    most_busy = std::max(most_busy, load.busy);
+    two_running_one_waiting = two_running_one_waiting || (load.busy == 2 && load.queued == 1);
+    std::this_thread::sleep_for(10ms);
+  }
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(publisher_->WaitFinal("c-" + std::to_string(i)).state, DesignState::kDone);
+  }
+  EXPECT_EQ(most_busy, 2);
+  EXPECT_TRUE(two_running_one_waiting);
+}
+
 TEST_F(DispatcherTest, DuplicateOfAFinishedRequestIsAnsweredFromTheStoreWithoutRunning) {
   StartPool(1);
-  auto d = NewDispatcher(1);
+  auto d = NewDispatcher();
   const bus::DesignRequest r = Sleep("once", 50);
   const int64_t sent = bus::NowUnixMs();
   d->Submit(r, sent);
@@ -251,7 +272,7 @@ TEST_F(DispatcherTest, DuplicateOfAFinishedRequestIsAnsweredFromTheStoreWithoutR
 
 TEST_F(DispatcherTest, CancelOfAQueuedRequestEndsItWithoutRunningIt) {
   StartPool(1);
-  auto d = NewDispatcher(1);
+  auto d = NewDispatcher();
   d->Submit(Sleep("first", 1000), bus::NowUnixMs());
   d->Submit(Sleep("second", 1000), bus::NowUnixMs());
   d->Cancel({"second", "tester", "not needed"});
@@ -265,14 +286,14 @@ TEST_F(DispatcherTest, CancelOfAQueuedRequestEndsItWithoutRunningIt) {
   d->Stop();
   auto second = store_->Get("second");
   ASSERT_TRUE(second.ok() && second->has_value());
-  EXPECT_EQ((*second)->state, JobState::kCancelled);
+  EXPECT_EQ((*second)->state, DesignState::kCancelled);
   EXPECT_EQ((*second)->attempts, 0);
 }
 
 TEST_F(DispatcherTest, StopLeavesRunningWorkForTheNextStart) {
   StartPool(1);
   {
-    auto d = NewDispatcher(1);
+    auto d = NewDispatcher();
     d->Submit(Sleep("long", 1500), bus::NowUnixMs());
     d->Submit(Sleep("queued", 50), bus::NowUnixMs());
     std::this_thread::sleep_for(300ms);
@@ -281,7 +302,7 @@ TEST_F(DispatcherTest, StopLeavesRunningWorkForTheNextStart) {
   auto unfinished = store_->Unfinished();
   ASSERT_TRUE(unfinished.ok());
   ASSERT_EQ(unfinished->size(), 2u);
-  auto d = NewDispatcher(1);  // resumes both
+  auto d = NewDispatcher();  // resumes both
   EXPECT_EQ(publisher_->WaitFinal("long").state, DesignState::kDone);
   EXPECT_EQ(publisher_->WaitFinal("queued").state, DesignState::kDone);
   d->Stop();
@@ -293,7 +314,7 @@ TEST_F(DispatcherTest, StopLeavesRunningWorkForTheNextStart) {
 
 TEST_F(DispatcherTest, QuietPluginStillGetsARunningStatusEveryProgressInterval) {
   StartPool(1);
-  auto d = NewDispatcher(1, 200ms);
+  auto d = NewDispatcher(200ms);
   d->Submit(Sleep("quiet", 1200, 5000), bus::NowUnixMs());  // reports once, at the start
   ASSERT_EQ(publisher_->WaitFinal("quiet").state, DesignState::kDone);
   d->Stop();
@@ -305,7 +326,7 @@ TEST_F(DispatcherTest, QuietPluginStillGetsARunningStatusEveryProgressInterval) 
 
 TEST_F(DispatcherTest, UnknownCancelIsAnsweredNotFound) {
   StartPool(1);
-  auto d = NewDispatcher(1);
+  auto d = NewDispatcher();
   d->Cancel({"nobody", "tester", ""});
   const bus::DesignStatus s = publisher_->WaitFinal("nobody", 5s);
   EXPECT_EQ(s.state, DesignState::kRejected);

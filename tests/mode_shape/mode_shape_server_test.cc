@@ -7,8 +7,8 @@
 #include <memory>
 #include <string>
 
-#include "bus/design_client.h"
 #include "harness.h"
+#include "servotune/bus/design_client.h"
 #include "servotune/sdk/json.h"
 #include "servotune/v1/mode_shape.pb.h"
 

@@ -1,7 +1,5 @@
 // The job store (DESIGN.md §6): acceptance is idempotent, and whatever was acknowledged survives a
 // crash of the process, including kill -9 in the middle of a write.
-#include "job_store.h"
-
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sqlite3.h>
@@ -17,6 +15,8 @@
 #include <random>
 #include <set>
 #include <thread>
+
+#include "sqlite_job_store.h"
 
 namespace servotune::server {
 namespace {
@@ -35,8 +35,8 @@ class JobStoreTest : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  std::unique_ptr<JobStore> OpenStore(const JobStoreOptions& options = {}) {
-    auto store = JobStore::Open(path_, options);
+  std::unique_ptr<JobStore> OpenStore(const SqliteJobStoreOptions& options = {}) {
+    auto store = OpenSqliteJobStore(path_, options);
     EXPECT_TRUE(store.ok()) << store.status().ToString();
     return store.ok() ? std::move(store).value() : nullptr;
   }
@@ -98,7 +98,7 @@ TEST_F(JobStoreTest, AcceptThenGetReturnsTheRequestAsAccepted) {
   auto accepted = store->Accept(Request("r1", payload));
   ASSERT_TRUE(accepted.ok()) << accepted.status().ToString();
   EXPECT_TRUE(accepted->is_new);
-  EXPECT_EQ(accepted->record.state, JobState::kAccepted);
+  EXPECT_EQ(accepted->record.state, DesignState::kAccepted);
   EXPECT_GT(accepted->record.accepted_unix_ms, 0);
 
   auto got = store->Get("r1");
@@ -113,7 +113,7 @@ TEST_F(JobStoreTest, AcceptThenGetReturnsTheRequestAsAccepted) {
   EXPECT_EQ(r.deadline_unix_ms, 1'700'000'123'456);
   EXPECT_EQ(r.priority, 3);
   EXPECT_EQ(r.machine_id, "hdd-12");
-  EXPECT_EQ(r.state, JobState::kAccepted);
+  EXPECT_EQ(r.state, DesignState::kAccepted);
   EXPECT_EQ(r.attempts, 0);
   EXPECT_FALSE(r.published);
   EXPECT_EQ(r.result, "");
@@ -136,7 +136,7 @@ TEST_F(JobStoreTest, DuplicateAcceptReturnsTheFirstRecord) {
   EXPECT_FALSE(again->is_new);
   EXPECT_EQ(again->record.payload, "first");
   EXPECT_EQ(again->record.client_id, "client-7");
-  EXPECT_EQ(again->record.state, JobState::kRunning);
+  EXPECT_EQ(again->record.state, DesignState::kRunning);
   EXPECT_EQ(again->record.attempts, 1);
 }
 
@@ -176,7 +176,7 @@ TEST_F(JobStoreTest, UnfinishedAfterASimulatedCrashListsAcceptedAndRunningOldest
     for (const char* id : {"a", "b", "c", "d"}) ASSERT_TRUE(store->Accept(Request(id)).ok());
     ASSERT_TRUE(store->MarkRunning("b").ok());
     ASSERT_TRUE(store->MarkRunning("c").ok());
-    ASSERT_TRUE(store->Finish("c", JobState::kDone, 0, "", "", "servotune.v1.R", "res").ok());
+    ASSERT_TRUE(store->Finish("c", JobOutcome::Done("servotune.v1.R", "res")).ok());
     // The store is closed here without finishing a, b or d: what a crash leaves behind.
   }
   auto store = OpenStore();
@@ -185,9 +185,9 @@ TEST_F(JobStoreTest, UnfinishedAfterASimulatedCrashListsAcceptedAndRunningOldest
   ASSERT_TRUE(unfinished.ok()) << unfinished.status().ToString();
   ASSERT_EQ(unfinished->size(), 3u);
   EXPECT_EQ((*unfinished)[0].request_id, "a");
-  EXPECT_EQ((*unfinished)[0].state, JobState::kAccepted);
+  EXPECT_EQ((*unfinished)[0].state, DesignState::kAccepted);
   EXPECT_EQ((*unfinished)[1].request_id, "b");
-  EXPECT_EQ((*unfinished)[1].state, JobState::kRunning);
+  EXPECT_EQ((*unfinished)[1].state, DesignState::kRunning);
   EXPECT_EQ((*unfinished)[1].attempts, 1);
   EXPECT_EQ((*unfinished)[2].request_id, "d");
   EXPECT_EQ((*unfinished)[0].payload, "payload");
@@ -204,23 +204,27 @@ TEST_F(JobStoreTest, FinishThenUnpublishedThenMarkPublished) {
     ASSERT_TRUE(store->Accept(Request(id)).ok());
   }
   ASSERT_TRUE(store->MarkRunning("ok").ok());
-  ASSERT_TRUE(
-      store->Finish("ok", JobState::kDone, 0, "", "", "servotune.v1.AnalyzeResult", "RESULT").ok());
+  ASSERT_TRUE(store->Finish("ok", JobOutcome::Done("servotune.v1.AnalyzeResult", "RESULT")).ok());
   ASSERT_TRUE(
       store
-          ->Finish("bad", JobState::kFailed, 1, "plant.freq_hz[3]: NaN", "plant.freq_hz[3]", "", "")
+          ->Finish("bad", JobOutcome::Ended(DesignState::kFailed,
+                                            StatusAt(StatusCode::kInvalidArgument,
+                                                     "plant.freq_hz[3]", "plant.freq_hz[3]: NaN")))
           .ok());
-  ASSERT_TRUE(
-      store->Finish("stop", JobState::kCancelled, 4, "cancelled by request", "", "", "").ok());
+  ASSERT_TRUE(store
+                  ->Finish("stop", JobOutcome::Ended(
+                                       DesignState::kCancelled,
+                                       Status(StatusCode::kCancelled, "cancelled by request")))
+                  .ok());
 
   auto ok = store->Get("ok");
   ASSERT_TRUE(ok.ok() && ok->has_value());
-  EXPECT_EQ((*ok)->state, JobState::kDone);
+  EXPECT_EQ((*ok)->state, DesignState::kDone);
   EXPECT_EQ((*ok)->result_type, "servotune.v1.AnalyzeResult");
   EXPECT_EQ((*ok)->result, "RESULT");
   EXPECT_GE((*ok)->finished_unix_ms, (*ok)->accepted_unix_ms);
   auto bad = store->Get("bad");
-  EXPECT_EQ((*bad)->state, JobState::kFailed);
+  EXPECT_EQ((*bad)->state, DesignState::kFailed);
   EXPECT_EQ((*bad)->error_code, 1);
   EXPECT_EQ((*bad)->message, "plant.freq_hz[3]: NaN");
   EXPECT_EQ((*bad)->field, "plant.freq_hz[3]");
@@ -246,21 +250,21 @@ TEST_F(JobStoreTest, FinishThenUnpublishedThenMarkPublished) {
 
   auto counts = store->CountByState();
   ASSERT_TRUE(counts.ok());
-  std::map<JobState, int64_t> by_state(counts->begin(), counts->end());
-  EXPECT_EQ(by_state[JobState::kDone], 1);
-  EXPECT_EQ(by_state[JobState::kFailed], 1);
-  EXPECT_EQ(by_state[JobState::kCancelled], 1);
-  EXPECT_EQ(by_state[JobState::kAccepted], 1);
-  EXPECT_EQ(by_state.count(JobState::kRunning), 0u);
+  std::map<DesignState, int64_t> by_state(counts->begin(), counts->end());
+  EXPECT_EQ(by_state[DesignState::kDone], 1);
+  EXPECT_EQ(by_state[DesignState::kFailed], 1);
+  EXPECT_EQ(by_state[DesignState::kCancelled], 1);
+  EXPECT_EQ(by_state[DesignState::kAccepted], 1);
+  EXPECT_EQ(by_state.count(DesignState::kRunning), 0u);
 }
 
 TEST_F(JobStoreTest, AFinishedRequestIsNotFinishedOrStartedAgain) {
   auto store = OpenStore();
   ASSERT_NE(store, nullptr);
   ASSERT_TRUE(store->Accept(Request("once")).ok());
-  ASSERT_TRUE(store->Finish("once", JobState::kDone, 0, "", "", "T", "first result").ok());
+  ASSERT_TRUE(store->Finish("once", JobOutcome::Done("T", "first result")).ok());
 
-  Status again = store->Finish("once", JobState::kDone, 0, "", "", "T", "second result");
+  Status again = store->Finish("once", JobOutcome::Done("T", "second result"));
   EXPECT_EQ(again.code(), StatusCode::kInvalidArgument);
   EXPECT_NE(again.message().find("already done"), std::string::npos) << again.message();
   EXPECT_EQ((*store->Get("once"))->result, "first result");
@@ -268,9 +272,8 @@ TEST_F(JobStoreTest, AFinishedRequestIsNotFinishedOrStartedAgain) {
 
   EXPECT_EQ(store->MarkRunning("ghost").code(), StatusCode::kNotFound);
   EXPECT_EQ(store->MarkPublished("ghost").code(), StatusCode::kNotFound);
-  EXPECT_EQ(store->Finish("ghost", JobState::kDone, 0, "", "", "", "").code(),
-            StatusCode::kNotFound);
-  EXPECT_EQ(store->Finish("once", JobState::kRunning, 0, "", "", "", "").code(),
+  EXPECT_EQ(store->Finish("ghost", JobOutcome::Done("", "")).code(), StatusCode::kNotFound);
+  EXPECT_EQ(store->Finish("once", JobOutcome::Ended(DesignState::kRunning, Status::Ok())).code(),
             StatusCode::kInvalidArgument);
   EXPECT_EQ(store->Accept(Request("")).status().code(), StatusCode::kInvalidArgument);
 }
@@ -281,9 +284,9 @@ TEST_F(JobStoreTest, PurgeDeletesOnlyPublishedFinishedJobsOlderThanTheCutoff) {
   for (const char* id : {"old-published", "old-unpublished", "running"}) {
     ASSERT_TRUE(store->Accept(Request(id)).ok());
   }
-  ASSERT_TRUE(store->Finish("old-published", JobState::kDone, 0, "", "", "T", "r").ok());
+  ASSERT_TRUE(store->Finish("old-published", JobOutcome::Done("T", "r")).ok());
   ASSERT_TRUE(store->MarkPublished("old-published").ok());
-  ASSERT_TRUE(store->Finish("old-unpublished", JobState::kDone, 0, "", "", "T", "r").ok());
+  ASSERT_TRUE(store->Finish("old-unpublished", JobOutcome::Done("T", "r")).ok());
   ASSERT_TRUE(store->MarkRunning("running").ok());
 
   const int64_t future = (*store->Get("old-published"))->finished_unix_ms + 1;
@@ -301,7 +304,7 @@ TEST_F(JobStoreTest, TenMegabyteBlobsRoundTrip) {
   const std::string payload = RandomBytes(10u << 20, 1);
   const std::string result = RandomBytes(10u << 20, 2);
   ASSERT_TRUE(store->Accept(Request("big", payload)).ok());
-  ASSERT_TRUE(store->Finish("big", JobState::kDone, 0, "", "", "T", result).ok());
+  ASSERT_TRUE(store->Finish("big", JobOutcome::Done("T", result)).ok());
   store.reset();
 
   store = OpenStore();
@@ -312,7 +315,7 @@ TEST_F(JobStoreTest, TenMegabyteBlobsRoundTrip) {
 }
 
 TEST_F(JobStoreTest, SynchronousFullStoresAndReads) {
-  JobStoreOptions options;
+  SqliteJobStoreOptions options;
   options.synchronous_full = true;
   auto store = OpenStore(options);
   ASSERT_NE(store, nullptr);
@@ -325,7 +328,7 @@ TEST_F(JobStoreTest, GarbageFileIsRefusedWithAStatusNamingThePath) {
     std::ofstream garbage(path_, std::ios::binary);
     garbage << RandomBytes(8192, 3);
   }
-  auto store = JobStore::Open(path_);
+  auto store = OpenSqliteJobStore(path_);
   ASSERT_FALSE(store.ok());
   EXPECT_EQ(store.status().code(), StatusCode::kInvalidArgument);
   EXPECT_EQ(store.status().field(), "job_store");
@@ -336,7 +339,7 @@ TEST_F(JobStoreTest, GarbageFileIsRefusedWithAStatusNamingThePath) {
 
 TEST_F(JobStoreTest, MissingDirectoryIsRefusedWithAStatus) {
   const std::string path = (dir_ / "no" / "such" / "dir" / "jobs.sqlite").string();
-  auto store = JobStore::Open(path);
+  auto store = OpenSqliteJobStore(path);
   ASSERT_FALSE(store.ok());
   EXPECT_EQ(store.status().field(), "job_store");
   EXPECT_NE(store.status().message().find(path), std::string::npos) << store.status().message();
@@ -349,7 +352,7 @@ TEST_F(JobStoreTest, NewerSchemaVersionIsRefused) {
   ASSERT_EQ(sqlite3_exec(db, "UPDATE schema_version SET version = 99", nullptr, nullptr, nullptr),
             SQLITE_OK);
   sqlite3_close(db);
-  auto store = JobStore::Open(path_);
+  auto store = OpenSqliteJobStore(path_);
   ASSERT_FALSE(store.ok());
   EXPECT_NE(store.status().message().find("schema version 99"), std::string::npos)
       << store.status().message();
@@ -377,7 +380,7 @@ TEST_F(JobStoreTest, VersionOneStoreIsRefusedNamingTheFileAndBothVersions) {
             SQLITE_OK);
   sqlite3_close(db);
 
-  auto store = JobStore::Open(path_);
+  auto store = OpenSqliteJobStore(path_);
   ASSERT_FALSE(store.ok());
   EXPECT_EQ(store.status().code(), StatusCode::kInvalidArgument);
   EXPECT_EQ(store.status().field(), "job_store");
@@ -407,20 +410,20 @@ TEST_F(JobStoreTest, StateChangesAfterATenMegabyteAcceptKeepTheBlobs) {
     ASSERT_TRUE(store->MarkRunning("big").ok());
     auto running = store->Get("big");
     ASSERT_TRUE(running.ok() && running->has_value());
-    EXPECT_EQ((*running)->state, JobState::kRunning);
+    EXPECT_EQ((*running)->state, DesignState::kRunning);
     EXPECT_TRUE((*running)->payload == payload);
     EXPECT_EQ((*running)->result, "");
 
-    ASSERT_TRUE(store->Finish("big", JobState::kDone, 0, "", "", "T", result).ok());
+    ASSERT_TRUE(store->Finish("big", JobOutcome::Done("T", result)).ok());
     // A refused second Finish keeps the first result.
-    EXPECT_FALSE(store->Finish("big", JobState::kDone, 0, "", "", "T", "other").ok());
+    EXPECT_FALSE(store->Finish("big", JobOutcome::Done("T", "other")).ok());
     ASSERT_TRUE(store->MarkPublished("big").ok());
   }
   auto store = OpenStore();
   ASSERT_NE(store, nullptr);
   auto got = store->Get("big");
   ASSERT_TRUE(got.ok() && got->has_value());
-  EXPECT_EQ((*got)->state, JobState::kDone);
+  EXPECT_EQ((*got)->state, DesignState::kDone);
   EXPECT_TRUE((*got)->published);
   EXPECT_EQ((*got)->attempts, 1);
   EXPECT_TRUE((*got)->payload == payload);
@@ -443,7 +446,7 @@ TEST_F(JobStoreTest, NewStoresUseSixteenKibPagesAndExistingFilesKeepTheirs) {
             SQLITE_OK);
   sqlite3_close(db);
   {
-    auto store = JobStore::Open(other);
+    auto store = OpenSqliteJobStore(other);
     ASSERT_TRUE(store.ok()) << store.status().ToString();
     const std::string payload = RandomBytes(100000, 8);
     ASSERT_TRUE((*store)->Accept(Request("p", payload)).ok());
@@ -461,10 +464,9 @@ TEST_F(JobStoreTest, PurgeDeletesTheBlobsOfPurgedJobs) {
   for (const char* id : {"gone", "kept-unpublished", "kept-running"}) {
     ASSERT_TRUE(store->Accept(Request(id, RandomBytes(1u << 20, 6))).ok());
   }
-  ASSERT_TRUE(
-      store->Finish("gone", JobState::kDone, 0, "", "", "T", RandomBytes(1u << 20, 7)).ok());
+  ASSERT_TRUE(store->Finish("gone", JobOutcome::Done("T", RandomBytes(1u << 20, 7))).ok());
   ASSERT_TRUE(store->MarkPublished("gone").ok());
-  ASSERT_TRUE(store->Finish("kept-unpublished", JobState::kDone, 0, "", "", "T", "r").ok());
+  ASSERT_TRUE(store->Finish("kept-unpublished", JobOutcome::Done("T", "r")).ok());
   ASSERT_TRUE(store->MarkRunning("kept-running").ok());
   const int64_t cutoff = (*store->Get("gone"))->finished_unix_ms + 1;
   ASSERT_TRUE(store->PurgeFinishedBefore(cutoff).ok());
@@ -500,7 +502,7 @@ TEST_F(JobStoreTest, KillDashNineKeepsEveryAcknowledgedRequest) {
   ASSERT_GE(child, 0);
   if (child == 0) {
     close(fds[0]);
-    auto store = JobStore::Open(path_);
+    auto store = OpenSqliteJobStore(path_);
     if (!store.ok()) _exit(2);
     for (int i = 0; i < kRequests; ++i) {
       auto out = (*store)->Accept(Request(KillTestId(i), RandomBytes(kPayloadBytes, i)));

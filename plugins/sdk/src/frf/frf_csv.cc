@@ -7,9 +7,9 @@
 #include <optional>
 #include <unordered_map>
 
-#include "core/text_file.h"
 #include "frf/number_text.h"
 #include "servotune/sdk/frf_io.h"
+#include "servotune/sdk/text_file.h"
 
 namespace servotune::frf {
 namespace {
@@ -326,8 +326,8 @@ StatusOr<Frf> ParseFrfCsv(std::string_view text, std::string_view source_name,
   if (!channels.ok()) return channels.status();
   StatusOr<Frf> frf = FrfFromChannels(*channels, sample_time_s);
   if (!frf.ok())
-    return Status(frf.status().code(), std::string(source_name) + ": " + frf.status().message(),
-                  frf.status().field());
+    return StatusAt(frf.status().code(), frf.status().field(),
+                    std::string(source_name) + ": " + frf.status().message());
   return frf;
 }
 

@@ -9,7 +9,7 @@ namespace servotune::mimo {
 namespace {
 
 Status AtPoint(const Status& s, double freq_hz) {
-  return Status(s.code(), internal::AtHz(freq_hz) + s.message(), s.field());
+  return StatusAt(s.code(), s.field(), internal::AtHz(freq_hz) + s.message());
 }
 
 }  // namespace

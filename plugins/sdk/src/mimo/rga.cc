@@ -50,9 +50,8 @@ StatusOr<frf::Frf> RelativeGainArray(const frf::Frf& plant) {
   for (int k = 0; k < plant.points(); ++k) {
     auto lambda = RelativeGainArray(plant.at(k), "plant");
     if (!lambda.ok())
-      return Status(lambda.status().code(),
-                    internal::AtHz(plant.freq_hz[k]) + lambda.status().message(),
-                    internal::PointField("plant", k));
+      return StatusAt(lambda.status().code(), internal::PointField("plant", k),
+                      internal::AtHz(plant.freq_hz[k]) + lambda.status().message());
     rga.set(k, *lambda);
   }
   return rga;

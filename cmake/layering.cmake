@@ -1,0 +1,72 @@
+# The layers in the build graph (DESIGN.md §1, README "Architecture"): the server, its worker and
+# the bus know no control maths. servotune_check_layering(<target>...) fails the configure step
+# when one of the targets links, directly or through any library it links, the numerical sdk
+# (servotune_sdk) or what only it needs: Eigen, CHOLMOD (SuiteSparse), Ipopt. The ctest
+# layering_symbols (tests/layering) checks the built files as well.
+
+set(SERVOTUNE_NUMERIC_TARGETS servotune_sdk Eigen3::Eigen servotune_cholmod PkgConfig::IPOPT)
+# A library given by path or name rather than by target (e.g. ${CHOLMOD_LIBRARY}).
+set(SERVOTUNE_NUMERIC_LIBRARY_REGEX "(cholmod|suitesparse|ipopt|eigen)")
+
+# Appends to `out_var` the chain "a -> b -> ..." to the first numeric library `target` links.
+function(_servotune_find_numeric_link target chain out_var)
+  get_property(visited GLOBAL PROPERTY _SERVOTUNE_LAYERING_VISITED)
+  if(target IN_LIST visited)
+    return()
+  endif()
+  set_property(GLOBAL APPEND PROPERTY _SERVOTUNE_LAYERING_VISITED ${target})
+  set(links)
+  get_target_property(type ${target} TYPE)
+  if(NOT type STREQUAL "INTERFACE_LIBRARY")
+    get_target_property(direct ${target} LINK_LIBRARIES)
+    if(direct)
+      list(APPEND links ${direct})
+    endif()
+  endif()
+  get_target_property(interface ${target} INTERFACE_LINK_LIBRARIES)
+  if(interface)
+    list(APPEND links ${interface})
+  endif()
+  foreach(item ${links})
+    # PRIVATE dependencies of static libraries appear as $<LINK_ONLY:x>.
+    string(REGEX REPLACE "^\\$<LINK_ONLY:(.*)>$" "\\1" item "${item}")
+    if(item MATCHES "^\\$<" OR item MATCHES "^-")
+      continue()
+    endif()
+    if(item IN_LIST SERVOTUNE_NUMERIC_TARGETS)
+      set(${out_var} "${chain} -> ${item}" PARENT_SCOPE)
+      return()
+    endif()
+    if(TARGET ${item})
+      set(found "")
+      _servotune_find_numeric_link(${item} "${chain} -> ${item}" found)
+      if(found)
+        set(${out_var} "${found}" PARENT_SCOPE)
+        return()
+      endif()
+    else()
+      string(TOLOWER "${item}" lower)
+      get_filename_component(name "${lower}" NAME)
+      if(name MATCHES "${SERVOTUNE_NUMERIC_LIBRARY_REGEX}")
+        set(${out_var} "${chain} -> ${item}" PARENT_SCOPE)
+        return()
+      endif()
+    endif()
+  endforeach()
+endfunction()
+
+function(servotune_check_layering)
+  foreach(target ${ARGN})
+    if(NOT TARGET ${target})
+      message(FATAL_ERROR "servotune_check_layering: no target ${target}")
+    endif()
+    set_property(GLOBAL PROPERTY _SERVOTUNE_LAYERING_VISITED "")
+    set(found "")
+    _servotune_find_numeric_link(${target} ${target} found)
+    if(found)
+      message(FATAL_ERROR
+        "layering: ${target} must not link the numerical sdk or its solvers (DESIGN.md §1), "
+        "but links ${found}")
+    endif()
+  endforeach()
+endfunction()
