@@ -21,8 +21,13 @@ if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
 endif()
 
-# Warnings for our own targets only (generated protobuf/idlc code is built without -Wpedantic).
+# Warnings for our own targets only (generated protobuf/idlc code is built without them), and as
+# errors unless SERVOTUNE_WERROR is OFF (CI builds with the default).
+option(SERVOTUNE_WERROR "Treat compile warnings in servotune's own targets as errors" ON)
 set(SERVOTUNE_WARNINGS -Wall -Wextra -Wpedantic)
+if(SERVOTUNE_WERROR)
+  list(APPEND SERVOTUNE_WARNINGS -Werror)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Protobuf REQUIRED)
