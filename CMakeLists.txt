@@ -21,8 +21,13 @@ if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
 endif()
 
-# Warnings for our own targets only (generated protobuf/idlc code is built without -Wpedantic).
+# Warnings for our own targets only (generated protobuf/idlc code is built without them), and as
+# errors unless SERVOTUNE_WERROR is OFF (CI builds with the default).
+option(SERVOTUNE_WERROR "Treat compile warnings in servotune's own targets as errors" ON)
 set(SERVOTUNE_WARNINGS -Wall -Wextra -Wpedantic)
+if(SERVOTUNE_WERROR)
+  list(APPEND SERVOTUNE_WARNINGS -Werror)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Protobuf REQUIRED)
@@ -80,3 +85,10 @@ add_subdirectory(clients)
 if(SERVOTUNE_TESTS)
   add_subdirectory(tests)
 endif()
+
+# The server, its worker and the bus know no control maths (DESIGN.md §1): a link to the numerical
+# sdk, Eigen, CHOLMOD or Ipopt from any of them fails here.
+include(cmake/layering.cmake)
+servotune_check_layering(servotuned servotune-worker servotune_daemon servotune_bus
+  servotune_bus_messages servotune_job_store servotune_worker_pool servotune_worker_protocol
+  servotune_plugin_host servotune_core)
