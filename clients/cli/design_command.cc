@@ -49,7 +49,7 @@ Status DesignVerdict(const std::optional<v1::DesignOutcome>& outcome) {
   if (!outcome || outcome->feasible()) return {};
   std::string why = "the design is infeasible";
   if (!outcome->explanation().empty()) why += ": " + outcome->explanation();
-  return {StatusCode::kInfeasible, why, "feasible"};
+  return StatusAt(StatusCode::kInfeasible, "feasible", why);
 }
 
 Status WriteResult(const CommandLine& cl, const std::string& message_type,
@@ -102,7 +102,7 @@ int RunDesign(int argc, char** argv) {
   }
   const plugin::LoadedPlugin* p = plugins.Find(plugin_name);
   if (p == nullptr) {
-    return Fail({StatusCode::kNotFound, "no plugin '" + plugin_name + "' in " + dir, "plugin"});
+    return Fail(NotFound("plugin", "no plugin '" + plugin_name + "' in " + dir));
   }
   auto json = ReadInputFile(cl->Value("request"), "--request");
   if (!json.ok()) return Fail(json.status());

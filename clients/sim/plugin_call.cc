@@ -9,9 +9,7 @@ StatusOr<PluginCall> LocalPluginCall(const std::string& name, const std::string&
                                      std::shared_ptr<plugin::PluginSet>* keep) {
   *keep = std::make_shared<plugin::PluginSet>(plugin::LoadPluginDirectory(plugin_dir));
   const plugin::LoadedPlugin* p = (*keep)->Find(name);
-  if (p == nullptr)
-    return Status(StatusCode::kNotFound, "no plugin '" + name + "' in " + plugin_dir,
-                  "--plugin-dir");
+  if (p == nullptr) return NotFound("--plugin-dir", "no plugin '" + name + "' in " + plugin_dir);
   return PluginCall([p](const std::string& payload) -> StatusOr<std::string> {
     plugin::RunOutcome outcome = p->Run(payload);
     if (!outcome.status.ok()) return outcome.status;
@@ -29,8 +27,7 @@ StatusOr<PluginCall> ServerPluginCall(const std::string& name, double timeout_s,
   if (!server.ok()) return server.status();
   const bus::PluginDescription* described = server->FindPlugin(name);
   if (described == nullptr)
-    return Status(StatusCode::kNotFound,
-                  "server " + server->server_id + " has no plugin '" + name + "'", "plugin");
+    return NotFound("plugin", "server " + server->server_id + " has no plugin '" + name + "'");
   *keep = std::shared_ptr<bus::DesignClient>(std::move(*client));
   bus::DesignClient* c = keep->get();
   const std::string payload_type = described->request_type;

@@ -7,8 +7,8 @@
 #include <memory>
 #include <string>
 
-#include "bus/design_client.h"
 #include "multirate_ff_trials.h"
+#include "servotune/bus/design_client.h"
 #include "servotune/sdk/plugin_loader.h"
 #include "servotune/sdk/status.h"
 

@@ -26,7 +26,7 @@ StatusOr<FeedforwardLaw> StateTracking(const lti::StateSpace& tracked,
   auto mr = lti::MultirateInputMatrix(tracked, delta, multiplicities);
   if (!mr.ok()) {
     const Status& s = mr.status();
-    return Status(s.code(), s.message(), field + "." + s.field());
+    return StatusAt(s.code(), field + "." + s.field(), s.message());
   }
   const bool siso = tracked.inputs() == 1;
   // A hold of T_ul must not alias the tracked dynamics (the Nyquist frequency of input l).
