@@ -6,4 +6,5 @@ target_compile_definitions(cli_examples_test PRIVATE
   PEAK_FILTER_DATA="${PROJECT_BINARY_DIR}/tests/peak_filter/data")
 add_dependencies(cli_examples_test servotune servotune-sim peak_filter_fixture
   servotune_plugin_analysis servotune_plugin_peak_filter servotune_plugin_mode_shape
-  servotune_plugin_resonant_filter servotune_plugin_ilc servotune_plugin_test_noop)
+  servotune_plugin_resonant_filter servotune_plugin_ilc servotune_plugin_loop_shaping
+  servotune_plugin_multirate_ff servotune_plugin_test_noop)

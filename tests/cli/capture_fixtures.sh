@@ -4,9 +4,9 @@
 # tests/cli/fixtures/<case>.{stdout,stderr,exit}. cli_examples_test.cc runs the same commands
 # on the current build and compares (timings masked).
 #
-# The fixtures in the tree were captured from main at e8f99a6 (before issue 13 moved every
-# result's verdict and report into DesignOutcome; the analysis ones after issue 21 changed its
-# report), so the test holds the new clients to what the old ones printed. Re-capture only on
+# The fixtures in the tree were captured from main at 7171508 (before this branch moved every
+# result's verdict and report into DesignOutcome; with two include fixes main needed to build), so
+# the test holds the new clients to what the old ones printed. Re-capture only on
 # purpose, from a checkout of the commit to compare with (its examples and its build):
 #   bash tests/cli/capture_fixtures.sh <build dir>
 # Run from anywhere; the commands run in the source root with relative example paths.
@@ -28,9 +28,13 @@ run() {  # run <case> <command...>
   echo "$name: exit $(cat "$OUT/$name.exit")"
 }
 
-for plugin in analysis peak_filter mode_shape resonant_filter; do
+for plugin in analysis peak_filter mode_shape resonant_filter loop_shaping; do
   run "design_$plugin" "$CLI" design "$plugin" --local \
     --request "deploy/examples/${plugin}_request.json" --out "$TMP/$plugin.json"
+done
+for example in table21 two_inertia; do
+  run "design_multirate_ff_$example" "$CLI" design multirate_ff --local \
+    --request "deploy/examples/multirate_ff_$example.json" --out "$TMP/multirate_ff_$example.json"
 done
 run analyze "$CLI" analyze --plant deploy/examples/plant_2x2.json \
   --controller deploy/examples/controller_2x2.json --out "$TMP/analyze.json"
@@ -38,6 +42,8 @@ run analyze_mass_420hz "$CLI" analyze --plant deploy/examples/mass_420hz_plant.j
   --controller deploy/examples/mass_420hz_controller.json --out "$TMP/analyze_mass_420hz.json"
 run sim_ilc_suspended_beam "$SIM" ilc --plant-file deploy/examples/suspended_beam.json \
   --trials 20 --structure full --local --out "$TMP/ilc_run.json"
+run sim_multirate_ff_table21 "$SIM" multirate-ff --local \
+  --request deploy/examples/multirate_ff_table21.json --out "$TMP/multirate_ff_run.json"
 # Exit 3: the scan stage with margins no peak filter meets (generated into the build tree by the
 # peak_filter_fixture target, clients/sim/make_scan_stage.py).
 run design_peak_filter_infeasible "$CLI" design peak_filter --local \

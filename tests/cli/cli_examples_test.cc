@@ -1,10 +1,11 @@
 // The clients judge designs by DesignOutcome alone (issue 13). Two checks:
 //
-// 1. Before/after: every bundled example (deploy/examples: the four `design --local` requests,
-//    `analyze` on the 2x2 stage and on the 420 Hz mass, `servotune-sim ilc` on the suspended beam)
-//    and the scan stage's infeasible request run through today's CLI and simulator, and their exit
-//    code, stdout and
-//    stderr are compared with fixtures/, which capture_fixtures.sh recorded from main at e8f99a6,
+// 1. Before/after: every bundled example (deploy/examples: the `design --local` requests of
+//    analysis, peak_filter, mode_shape, resonant_filter, loop_shaping and both of multirate_ff,
+//    `analyze` on the 2x2 stage and on the 420 Hz mass, `servotune-sim ilc` on the suspended beam
+//    and `servotune-sim multirate-ff` on Table 2.1) and the scan stage's infeasible request run
+//    through today's CLI and simulator, and their exit code, stdout and
+//    stderr are compared with fixtures/, which capture_fixtures.sh recorded from main at 7171508,
 //    before the results carried DesignOutcome (so the expected text is the old clients' output,
 //    not this code's). Every number compares to its printed digits; only wall-clock timings
 //    (the "12.3 ms" and "0.034 s" of the reports and the time columns of the bisection and CCP
@@ -111,10 +112,17 @@ TEST_P(BeforeAfter, ExitCodeAndReportAsBeforeTheOutcome) {
 std::vector<Example> Examples() {
   const std::string cli = kBin + "servotune", out = kTemp + "examples_";
   std::vector<Example> examples;
-  for (const std::string plugin : {"analysis", "peak_filter", "mode_shape", "resonant_filter"}) {
+  for (const std::string plugin :
+       {"analysis", "peak_filter", "mode_shape", "resonant_filter", "loop_shaping"}) {
     examples.push_back({"design_" + plugin, cli + " design " + plugin +
                                                 " --local --request deploy/examples/" + plugin +
                                                 "_request.json --out " + out + plugin + ".json"});
+  }
+  for (const std::string example : {"table21", "two_inertia"}) {
+    examples.push_back({"design_multirate_ff_" + example,
+                        cli +
+                            " design multirate_ff --local --request deploy/examples/multirate_ff_" +
+                            example + ".json --out " + out + "multirate_ff_" + example + ".json"});
   }
   examples.push_back({"analyze", cli +
                                      " analyze --plant deploy/examples/plant_2x2.json --controller "
@@ -130,6 +138,11 @@ std::vector<Example> Examples() {
                           "servotune-sim ilc --plant-file deploy/examples/suspended_beam.json "
                           "--trials 20 --structure full --local --out " +
                           out + "ilc_run.json"});
+  examples.push_back(
+      {"sim_multirate_ff_table21", kBin +
+                                       "servotune-sim multirate-ff --local --request "
+                                       "deploy/examples/multirate_ff_table21.json --out " +
+                                       out + "multirate_ff_run.json"});
   examples.push_back({"design_peak_filter_infeasible",
                       cli + " design peak_filter --local --request " + PEAK_FILTER_DATA +
                           "/peak_filter_request_infeasible.json --out " + out + "infeasible.json"});
