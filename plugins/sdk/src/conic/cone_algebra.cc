@@ -7,11 +7,6 @@
 
 namespace servotune::conic::internal {
 
-using Eigen::ArrayXd;
-using Eigen::Index;
-using Eigen::MatrixXd;
-using Eigen::VectorXd;
-
 // Computes the scaling of (s, z); false if a point is not strictly inside K.
 bool ComputeScaling(const ConstraintMatrix& G, const VectorXd& s, const VectorXd& z, NtScaling* w) {
   const int ml = G.num_linear();

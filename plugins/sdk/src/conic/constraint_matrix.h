@@ -11,6 +11,12 @@
 
 namespace servotune::conic::internal {
 
+// The Eigen types every file of the native method uses.
+using Eigen::ArrayXd;
+using Eigen::Index;
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
 // One slice of the stacked constraint matrix G, and of every vector of the constraint space: a run
 // of rows of one linear block, or a run of cones of one cone block. Vectors of the constraint space
 // are stored flat, chunk after chunk (linear chunks first). A cone chunk of c cones holds its c

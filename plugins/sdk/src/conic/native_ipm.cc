@@ -49,15 +49,6 @@
 #include "conic/native_solver.h"
 
 namespace servotune::conic::internal {
-namespace {
-
-using Eigen::ArrayXd;
-using Eigen::Index;
-using Eigen::MatrixXd;
-using Eigen::VectorXd;
-
-}  // namespace
-
 void NativeSolver::Run(Solution* solution, Summary* summary) {
   solve_start_ = Clock::now();
   ChooseNormalEquations();

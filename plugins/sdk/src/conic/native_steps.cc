@@ -10,15 +10,6 @@
 #include "conic/native_solver.h"
 
 namespace servotune::conic::internal {
-namespace {
-
-using Eigen::ArrayXd;
-using Eigen::Index;
-using Eigen::MatrixXd;
-using Eigen::VectorXd;
-
-}  // namespace
-
 bool NativeSolver::ChooseNormalEquations() {
   if (n_ > options_.dense_schur_max_variables) {
     // Count the nonzeros of G; CHOLMOD only pays off when it is sparse.

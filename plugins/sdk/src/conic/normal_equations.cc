@@ -12,11 +12,6 @@
 namespace servotune::conic::internal {
 namespace {
 
-using Eigen::ArrayXd;
-using Eigen::Index;
-using Eigen::MatrixXd;
-using Eigen::VectorXd;
-
 constexpr double kRegularisation = 1e-13;  // relative to the (Jacobi-scaled) unit diagonal
 
 // Dense n x n Schur complement with Eigen: one symmetric rank-k update (SYRK) per chunk, LLT of the
