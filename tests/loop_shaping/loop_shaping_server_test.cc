@@ -6,8 +6,8 @@
 #include <cstdlib>
 #include <string>
 
-#include "bus/design_client.h"
 #include "harness.h"
+#include "servotune/bus/design_client.h"
 #include "servotune/sdk/json.h"
 #include "servotune/v1/loop_shaping.pb.h"
 

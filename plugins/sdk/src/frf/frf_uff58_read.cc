@@ -11,10 +11,10 @@
 #include <map>
 #include <optional>
 
-#include "core/text_file.h"
 #include "frf/uff58_common.h"
 #include "servotune/sdk/frf_uff58.h"
 #include "servotune/sdk/text.h"
+#include "servotune/sdk/text_file.h"
 
 namespace servotune::frf {
 namespace {

@@ -4,9 +4,9 @@
 #include <bit>
 #include <cstring>
 
-#include "core/text_file.h"
 #include "frf/uff58_common.h"
 #include "servotune/sdk/frf_uff58.h"
+#include "servotune/sdk/text_file.h"
 
 namespace servotune::frf {
 namespace {

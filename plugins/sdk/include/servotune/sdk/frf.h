@@ -61,8 +61,9 @@ struct Frf {
 // Validation
 
 // Checks sizes (values is points x outputs*inputs, outputs and inputs >= 1, names and units empty
-// or one per output/input, coherence empty or the size of values and within [0, 1]), the grid (non-empty,
-// every f_k finite, > 0 and strictly increasing), every value finite, sample_time_s finite >= 0.
+// or one per output/input, coherence empty or the size of values and within [0, 1]), the grid
+// (non-empty, every f_k finite, > 0 and strictly increasing), every value finite, sample_time_s
+// finite >= 0.
 Status Validate(const Frf& frf);
 
 // Checks that a and b are on the same grid: same number of points and |f_a - f_b| <= 1e-9 |f_a|
