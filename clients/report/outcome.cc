@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "figures.h"
+#include "servotune/sdk/design_outcome.h"
 #include "servotune/sdk/text.h"
 
 namespace servotune::report {
@@ -26,14 +27,9 @@ std::string Verdict(const v1::Metric& m) {
 
 }  // namespace
 
-const v1::DesignOutcome* FindOutcome(const google::protobuf::Message& result) {
-  const auto* field = result.GetDescriptor()->FindFieldByName("outcome");
-  if (field == nullptr || field->is_repeated() ||
-      field->message_type() != v1::DesignOutcome::descriptor() ||
-      !result.GetReflection()->HasField(result, field)) {
-    return nullptr;
-  }
-  return static_cast<const v1::DesignOutcome*>(&result.GetReflection()->GetMessage(result, field));
+std::optional<v1::DesignOutcome> FindOutcome(const google::protobuf::Message& result) {
+  auto outcome = ReadOutcome(result.SerializeAsString());
+  return outcome.ok() ? *outcome : std::nullopt;
 }
 
 std::string SolverLine(const v1::SolverSummary& s) {
@@ -49,15 +45,8 @@ std::string SolverLine(const v1::SolverSummary& s) {
 
 OutcomeView ViewOutcome(const google::protobuf::Message& result) {
   OutcomeView view;
-  const v1::DesignOutcome* outcome = FindOutcome(result);
-  if (outcome == nullptr) {
-    // The text report of a result from before DesignOutcome, where it had one of its own.
-    const auto* report = result.GetDescriptor()->FindFieldByName("report");
-    if (report != nullptr && report->type() == google::protobuf::FieldDescriptor::TYPE_STRING &&
-        !report->is_repeated())
-      view.report = result.GetReflection()->GetString(result, report);
-    return view;
-  }
+  const std::optional<v1::DesignOutcome> outcome = FindOutcome(result);
+  if (!outcome) return view;
   view.present = true;
   view.feasible = outcome->feasible();
   view.explanation = outcome->explanation();

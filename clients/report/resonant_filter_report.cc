@@ -84,8 +84,8 @@ Table CasesTable(const v1::ResonantFilterResult& result) {
   t.note = Format(
       "Sequential convexification: %s after %d iterations; %d grid points (cases x "
       "frequencies); %.3g s.",
-      result.ccp_termination().c_str(), result.ccp_iterations(), result.grid_points(),
-      result.design_time_s());
+      result.outcome().solver().termination().c_str(), result.ccp_iterations(),
+      result.grid_points(), result.design_time_s());
   return t;
 }
 

@@ -4,6 +4,8 @@
 #include <iomanip>
 #include <ostream>
 
+#include "servotune/sdk/real_matrix.h"
+
 namespace servotune::sim {
 namespace {
 
@@ -13,16 +15,6 @@ int Order(const std::string& basis) {
   if (basis == "jerk") return 3;
   if (basis == "snap") return 4;
   return 0;
-}
-
-void WriteMatrix(const Eigen::MatrixXd& m, v1::RealMatrix* out) {
-  out->set_rows(static_cast<uint32_t>(m.rows()));
-  out->set_cols(static_cast<uint32_t>(m.cols()));
-  out->clear_data();
-  out->mutable_data()->Reserve(static_cast<int>(m.size()));
-  for (Eigen::Index r = 0; r < m.rows(); ++r) {
-    for (Eigen::Index c = 0; c < m.cols(); ++c) out->add_data(m(r, c));
-  }
 }
 
 StatusOr<Eigen::MatrixXd> ReadFeedforward(const v1::IlcResult& result, int rows, int cols) {
@@ -89,8 +81,8 @@ StatusOr<v1::IlcSimRun> RunIlcTrials(const SimulatedMachine& machine, const Tria
   for (int j = 0; j <= options.trials; ++j) {
     auto outcome = machine.Run(feedforward);
     if (!outcome.ok()) return outcome.status();
-    if (j == 0) WriteMatrix(outcome->error, run.mutable_first_trial_error());
-    if (j == options.trials) WriteMatrix(outcome->error, run.mutable_last_trial_error());
+    if (j == 0) WriteRealMatrix(outcome->error, run.mutable_first_trial_error());
+    if (j == options.trials) WriteRealMatrix(outcome->error, run.mutable_last_trial_error());
     v1::IlcSimTrial* trial = run.add_trials();
     trial->set_trial(static_cast<uint32_t>(j));
     for (int o = 0; o < ny; ++o) {
@@ -124,8 +116,8 @@ StatusOr<v1::IlcSimRun> RunIlcTrials(const SimulatedMachine& machine, const Tria
 
     v1::IlcRequest request = base;
     for (double v : theta) request.add_theta(v);
-    WriteMatrix(outcome->error, request.mutable_error());
-    if (options.mode == "lifted") WriteMatrix(feedforward, request.mutable_feedforward());
+    WriteRealMatrix(outcome->error, request.mutable_error());
+    if (options.mode == "lifted") WriteRealMatrix(feedforward, request.mutable_feedforward());
     auto result = designer(request);
     if (!result.ok()) return result.status();
     theta.assign(result->theta().begin(), result->theta().end());

@@ -1,3 +1,6 @@
+// The analysis plugin's method (analysis.h): the request read with its defaults (defaults.h), the
+// per-loop margins, the RGA, the characteristic loci with the Nyquist test, the decoupling, and
+// the report and DesignOutcome.
 #include "analysis.h"
 
 #include <cmath>
@@ -5,7 +8,9 @@
 #include <string>
 #include <vector>
 
+#include "defaults.h"
 #include "report.h"
+#include "servotune/sdk/design_outcome.h"
 #include "servotune/sdk/frf.h"
 #include "servotune/sdk/mimo/closed_loop.h"
 #include "servotune/sdk/mimo/decoupling.h"
@@ -13,13 +18,11 @@
 #include "servotune/sdk/mimo/loci.h"
 #include "servotune/sdk/mimo/margins.h"
 #include "servotune/sdk/mimo/rga.h"
+#include "servotune/sdk/real_matrix.h"
+#include "servotune/sdk/text.h"
 
 namespace servotune::analysis {
 namespace {
-
-constexpr double kDefaultCircleRadius = 0.5;  // H §4
-constexpr double kDefaultGainMarginDb = 4.0;  // M ch. 7
-constexpr double kDefaultPhaseMarginDeg = 20.0;
 
 // allmargin's view of one SISO loop or locus; delays also in samples of sample_time_s (> 0).
 void ToProto(const mimo::LoopMargins& m, double sample_time_s, v1::AllMargins* p) {
@@ -49,24 +52,6 @@ void ToProto(const mimo::LoopMargins& m, double sample_time_s, v1::AllMargins* p
   p->set_sample_time_s(sample_time_s);
 }
 
-void ToProto(const Eigen::MatrixXd& m, v1::RealMatrix* p) {
-  p->set_rows(static_cast<uint32_t>(m.rows()));
-  p->set_cols(static_cast<uint32_t>(m.cols()));
-  for (int r = 0; r < m.rows(); ++r)
-    for (int c = 0; c < m.cols(); ++c) p->add_data(m(r, c));
-}
-
-void ToProto(const Eigen::MatrixXcd& m, v1::ComplexMatrix* p) {
-  p->set_rows(static_cast<uint32_t>(m.rows()));
-  p->set_cols(static_cast<uint32_t>(m.cols()));
-  for (int r = 0; r < m.rows(); ++r) {
-    for (int c = 0; c < m.cols(); ++c) {
-      p->add_re(m(r, c).real());
-      p->add_im(m(r, c).imag());
-    }
-  }
-}
-
 // sum |offdiag| / sum |diag|: how far from diagonal a square matrix is.
 double OffDiagonalRatio(const Eigen::MatrixXcd& m) {
   const double diag = m.diagonal().cwiseAbs().sum();
@@ -74,33 +59,8 @@ double OffDiagonalRatio(const Eigen::MatrixXcd& m) {
   return diag > 0 ? (all - diag) / diag : std::numeric_limits<double>::infinity();
 }
 
-Status CheckParameter(double value, const char* field, bool allow_zero_default) {
-  if (!std::isfinite(value) || value < 0 || (!allow_zero_default && value == 0)) {
-    return InvalidArgument(field, std::to_string(value) + " must be finite and positive");
-  }
-  return {};
-}
-
-}  // namespace
-
-Criteria CriteriaOf(const v1::AnalysisRequest& request) {
-  Criteria c;
-  c.circle_radius = request.circle_radius() > 0 ? request.circle_radius() : kDefaultCircleRadius;
-  c.gain_margin_db = request.gain_margin_db() > 0 ? request.gain_margin_db() : kDefaultGainMarginDb;
-  c.phase_margin_deg =
-      request.phase_margin_deg() > 0 ? request.phase_margin_deg() : kDefaultPhaseMarginDeg;
-  return c;
-}
-
-Status Analyze(const v1::AnalysisRequest& request, v1::AnalysisResult* result) {
-  if (!request.has_plant()) return InvalidArgument("plant", "is missing");
-  if (!request.has_controller()) return InvalidArgument("controller", "is missing");
-  auto plant = frf::FromProto(request.plant());
-  if (!plant.ok()) return plant.status().WithFieldPrefix("plant");
-  auto controller = frf::FromProto(request.controller());
-  if (!controller.ok()) return controller.status().WithFieldPrefix("controller");
-  const frf::Frf& p = *plant;
-  const frf::Frf& c = *controller;
+// The plant and controller, checked against each other.
+Status CheckLoop(const frf::Frf& p, const frf::Frf& c) {
   if (p.outputs != p.inputs) {
     return InvalidArgument("plant.inputs", std::to_string(p.outputs) + " outputs x " +
                                                std::to_string(p.inputs) +
@@ -114,47 +74,41 @@ Status Analyze(const v1::AnalysisRequest& request, v1::AnalysisResult* result) {
   }
   if (Status s = frf::SameGrid(p, c, "plant", "controller"); !s.ok()) return s;
   if (p.points() < 2) return InvalidArgument("plant.freq_hz", "needs at least 2 grid points");
+  return Status::Ok();
+}
 
-  const Criteria criteria = CriteriaOf(request);
-  const double radius = criteria.circle_radius;
-  if (Status s = CheckParameter(request.circle_radius(), "circle_radius", true); !s.ok()) return s;
-  if (Status s = CheckParameter(request.gain_margin_db(), "gain_margin_db", true); !s.ok())
-    return s;
-  if (Status s = CheckParameter(request.phase_margin_deg(), "phase_margin_deg", true); !s.ok()) {
-    return s;
+// The criteria with their defaults, each given one checked.
+StatusOr<Criteria> ReadCriteria(const v1::AnalysisRequest& request) {
+  const RequestDefaults& d = kDefaults;
+  const char* requirement = "must be finite and positive";
+  auto positive = [](double v) { return v > 0; };
+  auto radius = CheckedOrDefault(request.circle_radius(), d.circle_radius, requirement, positive);
+  if (!radius.ok()) return radius.status();
+  auto gm = CheckedOrDefault(request.gain_margin_db(), d.gain_margin_db, requirement, positive);
+  if (!gm.ok()) return gm.status();
+  auto pm = CheckedOrDefault(request.phase_margin_deg(), d.phase_margin_deg, requirement, positive);
+  if (!pm.ok()) return pm.status();
+  const double f0 = request.decoupling_frequency_hz();  // 0: no decoupling
+  if (!std::isfinite(f0) || f0 < 0) {
+    return InvalidArgument("decoupling_frequency_hz", Number(f0) + " " + requirement);
   }
-  if (Status s = CheckParameter(request.decoupling_frequency_hz(), "decoupling_frequency_hz", true);
-      !s.ok()) {
-    return s;
-  }
-  auto circle = mimo::MarginCircleFrom(criteria.gain_margin_db, criteria.phase_margin_deg);
-  if (!circle.ok()) return circle.status();  // names gain_margin_db or phase_margin_deg itself
+  return Criteria{*radius, *gm, *pm};
+}
 
+// Per loop l the margins of L_ll, the circle distance, the interaction around its crossover and
+// the Gershgorin clearance; crossovers_hz gets each loop's first gain crossover (0: none).
+// Delay margins are in samples of sample_time_s as well (0: continuous data).
+Status LoopsToProto(const frf::Frf& p, const frf::Frf& c, const frf::Frf& loop,
+                    const Eigen::ArrayXd& interaction, const mimo::MarginCircle& circle,
+                    double sample_time_s, bool spectra, std::vector<double>* crossovers_hz,
+                    v1::AnalysisResult* result) {
   const int n = p.outputs;
-  const bool spectra = !request.omit_spectra();
-  // Delay margins in samples of the controller's clock (the plant's when the controller FRF is
-  // continuous); 0: continuous data, delays in seconds only.
-  const double sample_time_s = c.sample_time_s > 0 ? c.sample_time_s : p.sample_time_s;
-  auto loop = mimo::LoopGain(p, c);
-  if (!loop.ok()) return loop.status();
-  auto interaction = mimo::InteractionIndex(p);
-  if (!interaction.ok()) return interaction.status().WithFieldPrefix("plant");
   auto radii = mimo::GeneralizedGershgorinRadius(p, c);
   if (!radii.ok()) return radii.status();
   auto diagonal = mimo::DiagonalLoopGain(p, c);
   if (!diagonal.ok()) return diagonal.status();
-
-  result->Clear();
-  for (int k = 0; k < p.points(); ++k) result->add_freq_hz(p.freq_hz(k));
-  result->set_circle_sigma(circle->sigma);
-  result->set_circle_radius(circle->radius);
-  if (spectra) {
-    for (int k = 0; k < p.points(); ++k) result->add_interaction_index((*interaction)(k));
-  }
-
-  std::vector<double> crossovers_hz;
   for (int l = 0; l < n; ++l) {
-    auto margins = mimo::SisoMargins(*loop, l);
+    auto margins = mimo::SisoMargins(loop, l);
     if (!margins.ok()) return margins.status();
     v1::LoopAnalysis* la = result->add_loops();
     la->set_loop(static_cast<uint32_t>(l));
@@ -169,8 +123,7 @@ Status Analyze(const v1::AnalysisRequest& request, v1::AnalysisResult* result) {
       la->add_gain_margins_db(x.margin);
     }
     ToProto(*margins, sample_time_s, la->mutable_all_margins());
-    const Eigen::ArrayXcd l_ll = loop->entry(l, l);
-    auto distance = mimo::CircleDistance(p.freq_hz, l_ll, *circle);
+    auto distance = mimo::CircleDistance(p.freq_hz, loop.entry(l, l), circle);
     if (!distance.ok()) return distance.status();
     la->set_circle_distance(distance->value);
     la->set_circle_distance_hz(distance->freq_hz);
@@ -178,11 +131,11 @@ Status Analyze(const v1::AnalysisRequest& request, v1::AnalysisResult* result) {
 
     // Interaction around the crossover, where the thesis uses the Gershgorin bands (M 7.3).
     const double fc = margins->gain_crossings.empty() ? 0.0 : margins->gain_crossings[0].freq_hz;
-    crossovers_hz.push_back(fc);
+    crossovers_hz->push_back(fc);
     double max_lambda = 0.0;
     for (int k = 0; k < p.points(); ++k) {
       if (fc > 0 && p.freq_hz(k) >= fc / 2 && p.freq_hz(k) < 2 * fc) {
-        max_lambda = std::max(max_lambda, (*interaction)(k));
+        max_lambda = std::max(max_lambda, interaction(k));
       }
     }
     la->set_max_interaction_index(max_lambda);
@@ -196,8 +149,12 @@ Status Analyze(const v1::AnalysisRequest& request, v1::AnalysisResult* result) {
       for (int k = 0; k < p.points(); ++k) la->add_gershgorin_radius((*radii)(k, l));
     }
   }
+  return Status::Ok();
+}
 
-  // RGA at the requested frequencies, or at the first grid point and each loop's crossover.
+// The RGA at the requested frequencies, or at the first grid point and each loop's crossover.
+Status RgaToProto(const v1::AnalysisRequest& request, const frf::Frf& p,
+                  const std::vector<double>& crossovers_hz, v1::AnalysisResult* result) {
   std::vector<double> rga_hz(request.rga_frequencies_hz().begin(),
                              request.rga_frequencies_hz().end());
   if (rga_hz.empty()) {
@@ -206,7 +163,7 @@ Status Analyze(const v1::AnalysisRequest& request, v1::AnalysisResult* result) {
       if (fc > 0) rga_hz.push_back(fc);
   }
   for (size_t i = 0; i < rga_hz.size(); ++i) {
-    const std::string field = "rga_frequencies_hz[" + std::to_string(i) + "]";
+    const std::string field = Indexed("rga_frequencies_hz", static_cast<int>(i));
     Eigen::ArrayXd at(1);
     at(0) = rga_hz[i];
     if (!std::isfinite(rga_hz[i]) || rga_hz[i] < p.freq_hz(0) ||
@@ -221,18 +178,23 @@ Status Analyze(const v1::AnalysisRequest& request, v1::AnalysisResult* result) {
     if (!rga.ok()) return rga.status();
     v1::RgaAtFrequency* r = result->add_rga();
     r->set_frequency_hz(rga_hz[i]);
-    ToProto(*rga, r->mutable_rga());
+    WriteComplexMatrix(*rga, r->mutable_rga());
     r->set_rga_number(mimo::RgaNumber(*rga));
   }
+  return Status::Ok();
+}
 
-  // Characteristic loci of L = P C and the generalized Nyquist test.
-  auto loci = mimo::TrackCharacteristicLoci(*loop);
+// Characteristic loci of L = P C, their margins and the generalized Nyquist test.
+Status LociToProto(const v1::AnalysisRequest& request, const frf::Frf& loop, double radius,
+                   double sample_time_s, bool spectra, v1::AnalysisResult* result) {
+  const int n = loop.outputs;
+  auto loci = mimo::TrackCharacteristicLoci(loop);
   if (!loci.ok()) return loci.status();
   mimo::GridMinimum closest = mimo::LociDistanceToPoint(*loci);
   v1::CharacteristicLoci* lp = result->mutable_loci();
   lp->set_count(static_cast<uint32_t>(n));
   if (spectra) {
-    for (int k = 0; k < p.points(); ++k) {
+    for (int k = 0; k < loop.points(); ++k) {
       for (int i = 0; i < n; ++i) {
         lp->add_re(loci->eigenvalues(k, i).real());
         lp->add_im(loci->eigenvalues(k, i).imag());
@@ -246,7 +208,7 @@ Status Analyze(const v1::AnalysisRequest& request, v1::AnalysisResult* result) {
   lp->set_outside_circle(closest.value >= radius);
   mimo::NyquistOptions nyquist_options;
   nyquist_options.open_loop_unstable_poles = request.open_loop_unstable_poles();
-  auto nyquist = mimo::NyquistStability(*loop, nyquist_options);
+  auto nyquist = mimo::NyquistStability(loop, nyquist_options);
   if (!nyquist.ok()) return nyquist.status();
   lp->set_encirclements(nyquist->encirclements);
   auto locus_margins = mimo::LociMargins(*loci);
@@ -255,19 +217,98 @@ Status Analyze(const v1::AnalysisRequest& request, v1::AnalysisResult* result) {
     ToProto(m, sample_time_s, lp->add_locus_margins());
   result->set_nyquist_stable(nyquist->stable);
   result->set_poles_at_origin(nyquist->poles_at_origin);
+  return Status::Ok();
+}
 
-  if (request.decoupling_frequency_hz() > 0) {
-    auto dec = mimo::StaticRealDecoupling(p, request.decoupling_frequency_hz());
-    if (!dec.ok()) return dec.status().WithFieldPrefix("decoupling_frequency_hz");
-    v1::Decoupling* d = result->mutable_decoupling();
-    d->set_frequency_hz(dec->freq_hz);
-    ToProto(dec->t_u, d->mutable_t_u());
-    ToProto(dec->t_y, d->mutable_t_y());
-    d->set_offdiagonal_ratio_before(OffDiagonalRatio(p.at(dec->index)));
-    d->set_offdiagonal_ratio_after(OffDiagonalRatio(dec->decoupled));
+Status DecouplingToProto(double f0_hz, const frf::Frf& p, v1::AnalysisResult* result) {
+  auto dec = mimo::StaticRealDecoupling(p, f0_hz);
+  if (!dec.ok()) return dec.status().WithFieldPrefix("decoupling_frequency_hz");
+  v1::Decoupling* d = result->mutable_decoupling();
+  d->set_frequency_hz(dec->freq_hz);
+  WriteRealMatrix(dec->t_u, d->mutable_t_u());
+  WriteRealMatrix(dec->t_y, d->mutable_t_y());
+  d->set_offdiagonal_ratio_before(OffDiagonalRatio(p.at(dec->index)));
+  d->set_offdiagonal_ratio_after(OffDiagonalRatio(dec->decoupled));
+  return Status::Ok();
+}
+
+// An analysis has no design to fail: feasible, the report, and the margins as they are (after
+// only; nothing was designed, so no before).
+void FillOutcome(const v1::AnalysisRequest& request, v1::AnalysisResult* result) {
+  v1::DesignOutcome* outcome = result->mutable_outcome();
+  outcome->set_feasible(true);
+  outcome->set_report(AnalysisReport(request, *result));
+  for (const v1::LoopAnalysis& la : result->loops()) {
+    const std::string scope = la.name().empty() ? std::to_string(la.loop() + 1) : la.name();
+    AddMetric(outcome, "gain_margin", "dB", kNoBefore, la.margins().gain_margin_db(),
+              v1::Metric::HIGHER, scope);
+    AddMetric(outcome, "phase_margin", "deg", kNoBefore, la.margins().phase_margin_deg(),
+              v1::Metric::HIGHER, scope);
+    AddMetric(outcome, "modulus_margin", "", kNoBefore, la.margins().modulus_margin(),
+              v1::Metric::HIGHER, scope);
   }
+  AddMetric(outcome, "loci_distance", "", kNoBefore, result->loci().min_distance_to_minus_one(),
+            v1::Metric::HIGHER);
+}
 
-  result->set_report(AnalysisReport(request, *result));
+}  // namespace
+
+Criteria CriteriaOf(const v1::AnalysisRequest& request) {
+  const RequestDefaults& d = kDefaults;
+  return {OrDefault(request.circle_radius(), d.circle_radius),
+          OrDefault(request.gain_margin_db(), d.gain_margin_db),
+          OrDefault(request.phase_margin_deg(), d.phase_margin_deg)};
+}
+
+Status Analyze(const v1::AnalysisRequest& request, v1::AnalysisResult* result) {
+  if (!request.has_plant()) return InvalidArgument("plant", "is missing");
+  if (!request.has_controller()) return InvalidArgument("controller", "is missing");
+  auto plant = frf::FromProto(request.plant());
+  if (!plant.ok()) return plant.status().WithFieldPrefix("plant");
+  auto controller = frf::FromProto(request.controller());
+  if (!controller.ok()) return controller.status().WithFieldPrefix("controller");
+  const frf::Frf& p = *plant;
+  const frf::Frf& c = *controller;
+  if (Status s = CheckLoop(p, c); !s.ok()) return s;
+  StatusOr<Criteria> criteria = ReadCriteria(request);
+  if (!criteria.ok()) return criteria.status();
+  auto circle = mimo::MarginCircleFrom(criteria->gain_margin_db, criteria->phase_margin_deg);
+  if (!circle.ok()) return circle.status();  // names gain_margin_db or phase_margin_deg itself
+
+  const bool spectra = !request.omit_spectra();
+  // Delay margins in samples of the controller's clock (the plant's when the controller FRF is
+  // continuous); 0: continuous data, delays in seconds only.
+  const double sample_time_s = c.sample_time_s > 0 ? c.sample_time_s : p.sample_time_s;
+  auto loop = mimo::LoopGain(p, c);
+  if (!loop.ok()) return loop.status();
+  auto interaction = mimo::InteractionIndex(p);
+  if (!interaction.ok()) return interaction.status().WithFieldPrefix("plant");
+
+  result->Clear();
+  for (int k = 0; k < p.points(); ++k) result->add_freq_hz(p.freq_hz(k));
+  result->set_circle_sigma(circle->sigma);
+  result->set_circle_radius(circle->radius);
+  if (spectra) {
+    for (int k = 0; k < p.points(); ++k) result->add_interaction_index((*interaction)(k));
+  }
+  std::vector<double> crossovers_hz;
+  if (Status s = LoopsToProto(p, c, *loop, *interaction, *circle, sample_time_s, spectra,
+                              &crossovers_hz, result);
+      !s.ok()) {
+    return s;
+  }
+  if (Status s = RgaToProto(request, p, crossovers_hz, result); !s.ok()) return s;
+  if (Status s =
+          LociToProto(request, *loop, criteria->circle_radius, sample_time_s, spectra, result);
+      !s.ok()) {
+    return s;
+  }
+  if (request.decoupling_frequency_hz() > 0) {
+    if (Status s = DecouplingToProto(request.decoupling_frequency_hz(), p, result); !s.ok()) {
+      return s;
+    }
+  }
+  FillOutcome(request, result);
   return {};
 }
 

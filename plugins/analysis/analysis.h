@@ -10,7 +10,7 @@
 
 namespace servotune::analysis {
 
-// The criteria a request sets, with its zeros replaced by the defaults.
+// The criteria a request sets, with its zeros replaced by the defaults (defaults.h).
 struct Criteria {
   double circle_radius = 0.0;     // loci: |1 + lambda| >= r (H §4: 0.5)
   double gain_margin_db = 0.0;    // circle condition (M 7.14-7.15: 4 dB)

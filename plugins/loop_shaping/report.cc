@@ -5,12 +5,11 @@
 #include <string>
 
 #include "result.h"
+#include "servotune/sdk/decibel.h"
 #include "servotune/sdk/text.h"
 
 namespace servotune::loop_shaping {
 namespace {
-
-double Db(double x) { return 20.0 * std::log10(x); }
 
 std::string Vector(const Eigen::VectorXd& v) {
   std::string s;

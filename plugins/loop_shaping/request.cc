@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "defaults.h"
 #include "servotune/sdk/text.h"
 
 namespace servotune::loop_shaping {
@@ -61,7 +62,7 @@ Status ReadBands(const v1::LoopShapingRequest& r, DesignInputs* in) {
                                                 w.rolloff_hz, w.damping_band_high_hz));
   if (!std::isfinite(r.derivative_gain()) || r.derivative_gain() < 0.0)
     return InvalidArgument("derivative_gain", Format("%g is not >= 0", r.derivative_gain()));
-  w.derivative_gain = r.derivative_gain() > 0.0 ? r.derivative_gain() : 0.3;
+  w.derivative_gain = OrDefault(r.derivative_gain(), kDefaults.derivative_gain);
   in->performance_low_hz =
       r.performance_low_hz() > 0.0 ? r.performance_low_hz() : w.crossover_high_hz;
   in->performance_high_hz =
@@ -90,19 +91,20 @@ Status ReadSampling(const v1::LoopShapingRequest& r, DesignInputs* in) {
   if (Status s = CheckFrequency("prewarp_hz", r.prewarp_hz(), true); !s.ok()) return s;
   in->prewarp_hz = r.prewarp_hz() > 0.0 ? r.prewarp_hz() : in->weights.crossover_hz;
   if (Status s = CheckBelowNyquist("prewarp_hz", in->prewarp_hz, ts); !s.ok()) return s;
-  in->max_biquad_order = r.max_biquad_order() > 0 ? static_cast<int>(r.max_biquad_order()) : 60;
+  in->max_biquad_order =
+      static_cast<int>(OrDefault(r.max_biquad_order(), kDefaults.max_biquad_order));
   return {};
 }
 
 Status ReadSynthesis(const v1::LoopShapingRequest& r, DesignInputs* in) {
-  const double factor = r.gamma_factor() == 0.0 ? 1.1 : r.gamma_factor();
+  const double factor = OrDefault(r.gamma_factor(), kDefaults.gamma_factor);
   if (!std::isfinite(factor) || !(factor > 1.0))
     return InvalidArgument("gamma_factor",
                            Format("%g is not > 1 (the central controller at gamma_min itself is "
                                   "singular; 1.1 is the usual choice)",
                                   factor));
   in->ncf.gamma_factor = factor;
-  const double ratio = r.assumption10_max_ratio() == 0.0 ? 0.5 : r.assumption10_max_ratio();
+  const double ratio = OrDefault(r.assumption10_max_ratio(), kDefaults.assumption10_max_ratio);
   if (!std::isfinite(ratio) || !(ratio > 0.0))
     return InvalidArgument("assumption10_max_ratio", Format("%g is not > 0", ratio));
   in->assumption10_max_ratio = ratio;

@@ -4,17 +4,18 @@
 #include <limits>
 #include <numbers>
 
+#include "servotune/sdk/decibel.h"
+#include "servotune/sdk/design_outcome.h"
 #include "servotune/sdk/frf.h"
 #include "servotune/sdk/lti/biquad.h"
 #include "servotune/sdk/real_matrix.h"
+#include "servotune/sdk/solver_summary_proto.h"
 #include "servotune/sdk/text.h"
 
 namespace servotune::loop_shaping {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-double Db(double x) { return 20.0 * std::log10(x); }
 
 void ToProto(const lti::StateSpace& s, v1::LoopShapingStateSpace* p) {
   WriteRealMatrix(s.A, p->mutable_a());
@@ -31,14 +32,10 @@ void ToProto(Complex pole, v1::LoopShapingPole* p) {
   p->set_zeta(PoleDamping(pole));
 }
 
+// One Riccati solve, named by its equation.
 void ToProto(const riccati::CareSummary& s, const std::string& equation, v1::SolverSummary* p) {
-  p->set_solver("riccati_schur (LAPACK dgees), " + equation);
-  p->set_termination(s.termination);
-  p->set_message(s.message);
-  p->set_iterations(s.refinement_steps);
-  p->set_primal_residual(s.relative_residual);
-  p->set_solve_time_s(s.solve_time_s);
-  p->set_full_report(s.FullReport());
+  riccati::ToProto(s, p);
+  p->set_solver(p->solver() + ", " + equation);
 }
 
 void ToProto(const mimo::NyquistResult& r, const std::string& data, v1::LoopShapingNyquist* p) {
@@ -106,42 +103,22 @@ void FillDesign(const DesignInputs& in, const DesignEvaluation& d, v1::LoopShapi
   }
 }
 
-v1::Metric* AddMetric(v1::DesignOutcome* o, const std::string& name, const std::string& unit,
-                      double before, double after, v1::Metric::Better better,
-                      const std::string& scope = "") {
-  v1::Metric* m = o->add_metrics();
-  m->set_name(name);
-  m->set_unit(unit);
-  m->set_before(before);
-  m->set_after(after);
-  m->set_better(better);
-  m->set_scope(scope);
-  return m;
-}
-
 // Totals over the four Riccati solves (two per design).
 void SolverTotals(const DesignEvaluation& a, const DesignEvaluation& b, v1::SolverSummary* s) {
   const riccati::CareSummary* all[] = {&a.ncf.control, &a.ncf.filter, &b.ncf.control,
                                        &b.ncf.filter};
-  double worst = 0.0, time = 0.0;
-  int steps = 0;
-  bool converged = true;
   std::string report;
   const char* names[] = {"classical X", "classical Z", "multivariable X", "multivariable Z"};
   for (int i = 0; i < 4; ++i) {
-    worst = std::max(worst, all[i]->relative_residual);
-    time += all[i]->solve_time_s;
-    steps += all[i]->refinement_steps;
-    converged = converged && all[i]->converged;
+    v1::SolverSummary part;
+    riccati::ToProto(*all[i], &part);
+    AddSolves(part, s);
     report += std::string(names[i]) + ": " + all[i]->BriefReport() + "\n";
   }
   s->set_solver("riccati_schur (LAPACK dgees, ordered Hamiltonian Schur form)");
-  s->set_termination(converged ? "converged" : "numerical_failure");
-  s->set_message(Format("4 Riccati equations, largest relative residual %.2e", worst));
-  s->set_iterations(steps);
+  s->set_message(
+      Format("4 Riccati equations, largest relative residual %.2e", s->primal_residual()));
   s->set_objective(b.ncf.gamma_min);
-  s->set_primal_residual(worst);
-  s->set_solve_time_s(time);
   s->set_full_report(report);
 }
 

@@ -10,7 +10,6 @@
 namespace servotune::multirate_ff {
 namespace {
 
-std::string Num(double v) { return Format("%.17g", v); }
 std::string Index(const std::string& field, int i) { return field + "[" + std::to_string(i) + "]"; }
 
 StatusOr<Eigen::MatrixXd> ReadMatrix(const v1::RealMatrix& m, const std::string& field) {
@@ -34,9 +33,10 @@ StatusOr<Model> ReadModal(const google::protobuf::RepeatedPtrField<v1::IlcSimMod
     const v1::IlcSimMode& mode = modes[i];
     const std::string at = Index(field, i);
     if (!(std::isfinite(mode.omega_hz()) && mode.omega_hz() >= 0.0))
-      return InvalidArgument(at + ".omega_hz", Num(mode.omega_hz()) + " is negative or not finite");
+      return InvalidArgument(at + ".omega_hz",
+                             Number(mode.omega_hz()) + " is negative or not finite");
     if (!(std::isfinite(mode.zeta()) && mode.zeta() >= 0.0))
-      return InvalidArgument(at + ".zeta", Num(mode.zeta()) + " is negative or not finite");
+      return InvalidArgument(at + ".zeta", Number(mode.zeta()) + " is negative or not finite");
     if (mode.b_size() != nu)
       return InvalidArgument(
           at + ".b", std::to_string(mode.b_size()) + " values, mode 0 has " + std::to_string(nu));

@@ -10,11 +10,10 @@
 namespace servotune::multirate_ff {
 namespace {
 
-std::string Num(double v) { return Format("%.6g", v); }
-
 std::string ZeroText(std::complex<double> z) {
-  if (z.imag() == 0.0) return Num(z.real());
-  return Num(z.real()) + (z.imag() < 0 ? " - " : " + ") + Num(std::abs(z.imag())) + "j";
+  if (z.imag() == 0.0) return Format("%.6g", z.real());
+  return Format("%.6g", z.real()) + (z.imag() < 0 ? " - " : " + ") +
+         Format("%.6g", std::abs(z.imag())) + "j";
 }
 
 }  // namespace
@@ -99,7 +98,7 @@ StatusOr<FeedforwardLaw> MultiplicativeLaw(const Model& model, double delta,
   law.description = "G_mr: poles of modes {" + mode_text + "}, G_sr: the " + group +
                     " zeros of G~_d; N = " + std::to_string(nu) + " (2.95-2.97)";
   if (law.d_star_mr > 1e-8) {
-    law.warnings.push_back("D*_mr = " + Num(law.d_star_mr) +
+    law.warnings.push_back("D*_mr = " + Format("%.6g", law.d_star_mr) +
                            " is not 0 (2.98-2.99): G_sr holds the shift zero z = 0, so x_mr is "
                            "tracked every N samples but the output is not");
   }

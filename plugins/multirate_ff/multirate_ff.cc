@@ -5,6 +5,7 @@
 #include <optional>
 
 #include "approach.h"
+#include "defaults.h"
 #include "evaluation.h"
 #include "model.h"
 #include "reference.h"
@@ -15,8 +16,6 @@
 
 namespace servotune::multirate_ff {
 namespace {
-
-std::string Num(double v) { return Format("%.17g", v); }
 
 StatusOr<std::vector<double>> GainGrid(const v1::MultirateFfRequest& request, double delta) {
   std::vector<double> grid;
@@ -32,7 +31,7 @@ StatusOr<std::vector<double>> GainGrid(const v1::MultirateFfRequest& request, do
     const double f = request.gain_freq_hz(i);
     if (!(std::isfinite(f) && f > 0.0))
       return InvalidArgument("gain_freq_hz[" + std::to_string(i) + "]",
-                             Num(f) + " is not positive");
+                             Number(f) + " is not positive");
     grid.push_back(f);
   }
   return grid;
@@ -56,7 +55,7 @@ Status Design(const v1::MultirateFfRequest& request, v1::MultirateFfResult* resu
   result->Clear();
   const double delta = request.sample_time_s();
   if (!(std::isfinite(delta) && delta > 0.0))
-    return InvalidArgument("sample_time_s", Num(delta) + " is not positive");
+    return InvalidArgument("sample_time_s", Number(delta) + " is not positive");
   auto model = ReadModel(request.model(), "model");
   if (!model.ok()) return model.status();
   std::optional<Model> true_model;
@@ -74,7 +73,7 @@ Status Design(const v1::MultirateFfRequest& request, v1::MultirateFfResult* resu
   // The held input must resolve every mode of the design model (Nyquist of delta).
   const double fastest = FastestMode(model->continuous);
   if (fastest >= std::numbers::pi / delta)
-    return InvalidArgument("sample_time_s", Num(delta) + " s puts the model's mode at " +
+    return InvalidArgument("sample_time_s", Number(delta) + " s puts the model's mode at " +
                                                 Format("%.6g", fastest / (2 * std::numbers::pi)) +
                                                 " Hz above the Nyquist frequency " +
                                                 Format("%.6g", 0.5 / delta) +
@@ -86,7 +85,7 @@ Status Design(const v1::MultirateFfRequest& request, v1::MultirateFfResult* resu
   if (!desired.ok()) return desired.status();
   if (Status s = CheckSmoothness(*reference, desired->normal_form().relative_degrees); !s.ok())
     return s;
-  const int fine_steps = request.fine_steps() == 0 ? 20 : static_cast<int>(request.fine_steps());
+  const int fine_steps = static_cast<int>(OrDefault(request.fine_steps(), kDefaults.fine_steps));
   if (fine_steps > 1000)
     return InvalidArgument("fine_steps", std::to_string(fine_steps) + " is above 1000");
   auto gain_grid = GainGrid(request, delta);

@@ -11,8 +11,6 @@
 namespace servotune::multirate_ff {
 namespace {
 
-std::string Num(double v) { return Format("%.6g", v); }
-
 std::string SetText(const std::vector<int>& sigma) {
   std::string text = "(";
   for (size_t l = 0; l < sigma.size(); ++l) text += (l ? ", " : "") + std::to_string(sigma[l]);
@@ -37,9 +35,10 @@ StatusOr<FeedforwardLaw> StateTracking(const lti::StateSpace& tracked,
     if (multiplicities[l] == 0) continue;
     const double hold_s = static_cast<double>(mr->frame_samples / multiplicities[l]) * delta;
     if (fastest >= std::numbers::pi / hold_s) {
-      const std::string why = "input " + std::to_string(l) + " is held for " + Num(hold_s) +
-                              " s: the mode at " + Num(fastest / (2 * std::numbers::pi)) +
-                              " Hz is not below its Nyquist frequency " + Num(0.5 / hold_s) + " Hz";
+      const std::string why =
+          "input " + std::to_string(l) + " is held for " + Format("%.6g", hold_s) +
+          " s: the mode at " + Format("%.6g", fastest / (2 * std::numbers::pi)) +
+          " Hz is not below its Nyquist frequency " + Format("%.6g", 0.5 / hold_s) + " Hz";
       if (siso) return InvalidArgument("sample_time_s", why);
       return InvalidArgument(field + ".multiplicities", SetText(multiplicities) + ": " + why);
     }
@@ -49,9 +48,9 @@ StatusOr<FeedforwardLaw> StateTracking(const lti::StateSpace& tracked,
   const double sigma_c1 = sv[sv.size() - 1];
   if (!(sigma_c1 > 1e-13 * sv[0])) {
     const std::string why =
-        "the multirate input matrix B (3.18) is singular (sigma_c1 = " + Num(sigma_c1) +
+        "the multirate input matrix B (3.18) is singular (sigma_c1 = " + Format("%.6g", sigma_c1) +
         "): the model is not controllable from these holds";
-    if (siso) return InvalidArgument("sample_time_s", why + " at " + Num(delta) + " s");
+    if (siso) return InvalidArgument("sample_time_s", why + " at " + Format("%.6g", delta) + " s");
     return InvalidArgument(field + ".multiplicities", SetText(multiplicities) + ": " + why);
   }
   const Eigen::MatrixXd b_inverse = mr->b.partialPivLu().inverse();

@@ -8,7 +8,6 @@
 namespace servotune::multirate_ff {
 namespace {
 
-std::string Num(double v) { return Format("%.17g", v); }
 std::string Index(const std::string& field, int i) { return field + "[" + std::to_string(i) + "]"; }
 
 Status CheckPiece(const std::string& field, uint32_t output, double start_s, double end_s,
@@ -17,13 +16,13 @@ Status CheckPiece(const std::string& field, uint32_t output, double start_s, dou
     return InvalidArgument(field + ".output",
                            std::to_string(output) + " is not below " + std::to_string(outputs));
   if (!(std::isfinite(start_s) && start_s >= 0.0))
-    return InvalidArgument(field + ".start_s", Num(start_s) + " is negative or not finite");
+    return InvalidArgument(field + ".start_s", Number(start_s) + " is negative or not finite");
   if (!(std::isfinite(end_s) && end_s > start_s))
     return InvalidArgument(
-        field, "ends at " + Num(end_s) + " s, not after its start " + Num(start_s) + " s");
+        field, "ends at " + Number(end_s) + " s, not after its start " + Number(start_s) + " s");
   if (end_s > trial_length_s)
-    return InvalidArgument(
-        field, "ends at " + Num(end_s) + " s, after trial_length_s " + Num(trial_length_s) + " s");
+    return InvalidArgument(field, "ends at " + Number(end_s) + " s, after trial_length_s " +
+                                      Number(trial_length_s) + " s");
   return {};
 }
 
@@ -34,13 +33,13 @@ StatusOr<Reference> ReadReference(const v1::MultirateFfReference& reference, int
   out.trial_length_s = reference.trial_length_s();
   if (!(std::isfinite(out.trial_length_s) && out.trial_length_s > 0.0))
     return InvalidArgument("reference.trial_length_s",
-                           Num(out.trial_length_s) + " is not positive");
+                           Number(out.trial_length_s) + " is not positive");
   out.outputs.resize(outputs);
   for (int i = 0; i < reference.moves_size(); ++i) {
     const v1::IlcSimMove& move = reference.moves(i);
     const std::string field = Index("reference.moves", i);
     if (!(std::isfinite(move.duration_s()) && move.duration_s() > 0.0))
-      return InvalidArgument(field + ".duration_s", Num(move.duration_s()) + " is not positive");
+      return InvalidArgument(field + ".duration_s", Number(move.duration_s()) + " is not positive");
     if (!std::isfinite(move.distance())) return InvalidArgument(field + ".distance", "not finite");
     if (Status s = CheckPiece(field, move.output(), move.start_s(),
                               move.start_s() + move.duration_s(), out.trial_length_s, outputs);
@@ -101,7 +100,7 @@ Status CheckSmoothness(const Reference& reference, const std::vector<int>& relat
         if (std::abs(r.Jump(t, k)) <= 1e-9 * scale) continue;
         return InvalidArgument(
             "reference", "r_" + std::to_string(o) + (k ? " derivative " + std::to_string(k) : "") +
-                             " jumps by " + Num(r.Jump(t, k)) + " at t = " + Num(t) +
+                             " jumps by " + Number(r.Jump(t, k)) + " at t = " + Number(t) +
                              " s: output " + std::to_string(o) + " has relative degree " +
                              std::to_string(relative_degrees[o]) + ", so r and its first " +
                              std::to_string(relative_degrees[o] - 1) +

@@ -297,11 +297,11 @@ TEST(AnalysisMargins, SampledLoopGivesTheDelayMarginInSamples) {
   EXPECT_NEAR(m.upper_gain_margin_db(), -20.0 * std::log10(kt), 1e-5);
   EXPECT_FALSE(m.conditionally_stable());
   // The table gives the delay margin in both units.
-  EXPECT_NE(result.report().find(Format("%.4g ms", 1e3 * dm_samples * sample_time_s)),
+  EXPECT_NE(result.outcome().report().find(Format("%.4g ms", 1e3 * dm_samples * sample_time_s)),
             std::string::npos)
-      << result.report();
-  EXPECT_NE(result.report().find(Format("(%.2f samples)", dm_samples)), std::string::npos)
-      << result.report();
+      << result.outcome().report();
+  EXPECT_NE(result.outcome().report().find(Format("(%.2f samples)", dm_samples)), std::string::npos)
+      << result.outcome().report();
 }
 
 }  // namespace

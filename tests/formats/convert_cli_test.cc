@@ -2,6 +2,7 @@
 // exact), `analyze` reading UFF58 and .mat inputs to the same result as JSON, `design` taking a
 // binary request (.pb) to the same result as its JSON, and malformed files rejected with exit
 // code 2 naming the record and field.
+#include <google/protobuf/util/field_comparator.h>
 #include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -106,9 +107,16 @@ TEST_F(ConvertCli, AnalyzeReadsUffAndMatToTheSameResult) {
   ASSERT_TRUE(ReadJsonFile(Path("files.json"), &from_files).ok());
   for (v1::AnalysisResult* r : {&from_json, &from_files}) {
     for (v1::LoopAnalysis& loop : *r->mutable_loops()) loop.clear_name();
-    r->clear_report();
+    // The names are in the report and the per-loop metrics' scope too.
+    r->mutable_outcome()->clear_report();
+    for (v1::Metric& m : *r->mutable_outcome()->mutable_metrics()) m.clear_scope();
   }
-  EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(from_json, from_files));
+  // NaN equal to NaN: an analysis' metrics have no "before" (common.proto Metric).
+  google::protobuf::util::DefaultFieldComparator nan_equal;
+  nan_equal.set_treat_nan_as_equal(true);
+  google::protobuf::util::MessageDifferencer differencer;
+  differencer.set_field_comparator(&nan_equal);
+  EXPECT_TRUE(differencer.Compare(from_json, from_files));
 }
 
 TEST_F(ConvertCli, DesignTakesABinaryRequest) {

@@ -23,6 +23,7 @@
 #include "servotune/sdk/json.h"
 #include "servotune/sdk/plugin_loader.h"
 #include "servotune/v1/fleet_index.pb.h"
+#include "servotune/v1/peak_filter.pb.h"
 
 namespace servotune::report {
 namespace {
@@ -314,8 +315,8 @@ TEST(IlcRunPage, TheLastTraceIsTheLastTrial) {
 // ---- the outcome ---------------------------------------------------------------------------
 
 TEST(Outcome, IsReadFromAnyMessageWithADesignOutcome) {
-  // FleetEntry carries a DesignOutcome as `outcome`, as every result message will (field 100).
-  v1::FleetEntry entry;
+  // Every result message carries its DesignOutcome as field 100; the page reads it from there.
+  v1::PeakFilterResult entry;
   EXPECT_FALSE(ViewOutcome(entry).present);
   v1::DesignOutcome* o = entry.mutable_outcome();
   o->set_feasible(false);

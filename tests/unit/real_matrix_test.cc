@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <complex>
 
 namespace servotune {
 namespace {
@@ -32,6 +33,21 @@ TEST(RealMatrix, NamesTheFieldOfBadData) {
   auto nan = ReadRealMatrix(proto, "model.a");
   ASSERT_FALSE(nan.ok());
   EXPECT_EQ(nan.status().field(), "model.a.data[2]");
+}
+
+TEST(ComplexMatrix, IsWrittenRowMajorAsReAndIm) {
+  Eigen::MatrixXcd m(2, 2);
+  m << std::complex<double>(1, -1), 2, std::complex<double>(0, 3), 4;
+  v1::ComplexMatrix proto;
+  proto.add_re(99);  // replaced, not appended to
+  WriteComplexMatrix(m, &proto);
+  ASSERT_EQ(proto.re_size(), 4);
+  ASSERT_EQ(proto.im_size(), 4);
+  EXPECT_EQ(proto.rows(), 2u);
+  EXPECT_EQ(proto.re(0), 1.0);
+  EXPECT_EQ(proto.im(0), -1.0);
+  EXPECT_EQ(proto.re(1), 2.0);  // row 0, column 1
+  EXPECT_EQ(proto.im(2), 3.0);  // row 1, column 0
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
-// servotune.v1.RealMatrix (row-major, common.proto) to and from Eigen: the one conversion the
-// plugins and clients share (results write their matrices, requests carry models as matrices).
+// servotune.v1.RealMatrix (row-major, common.proto) to and from Eigen, and ComplexMatrix from it:
+// the one conversion the plugins and clients share (results write their matrices, requests carry
+// models as matrices).
 #pragma once
 
 #include <Eigen/Dense>
@@ -11,6 +12,8 @@
 namespace servotune {
 
 void WriteRealMatrix(const Eigen::MatrixXd& m, v1::RealMatrix* out);
+// The complex one (ComplexMatrix: rows, cols, re and im row-major), e.g. an RGA.
+void WriteComplexMatrix(const Eigen::MatrixXcd& m, v1::ComplexMatrix* out);
 
 // The matrix as it is stored (rows x cols); data must have rows * cols finite values. Errors name
 // `field` ("field.data" for the count, "field.data[i]" for a value).
