@@ -9,6 +9,7 @@
 #include <google/protobuf/util/json_util.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <complex>
@@ -661,8 +662,11 @@ TEST(ResonantFilter, FullDesignPassesTheIndependentNumpyCheck) {
   if (!HaveData()) GTEST_SKIP();
   if (!std::filesystem::exists("/usr/bin/python3")) GTEST_SKIP() << "no /usr/bin/python3";
   const std::string bin = std::string(SERVOTUNE_BINARY_DIR) + "/bin/";
-  const std::string request = ::testing::TempDir() + "resonant_filter_full_request.json";
-  const std::string out = ::testing::TempDir() + "resonant_filter_full_result.json";
+  // Named by process: another build tree may run the same test at the same time.
+  const std::string stem =
+      ::testing::TempDir() + "resonant_filter_full_" + std::to_string(getpid());
+  const std::string request = stem + "_request.json";
+  const std::string out = stem + "_result.json";
   std::filesystem::remove(out);
   ASSERT_EQ(
       RunCommand(bin + "make_hdd_request --data " + DataDir() + " --omit-spectra --out " + request),
